@@ -1,0 +1,27 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>suspension_ros</name>
+  <version>0.1.0</version>
+  <description>
+    Active vehicle suspension for ROS 2: road generator, quarter-car plant, pneumatic or hydraulic
+    actuator and controller as separate rclpy nodes at 1 kHz, configured from YAML, recorded to
+    rosbag2 bags and analysed offline for ride comfort, road holding and suspension travel.
+  </description>
+  <maintainer email="maintainers@suspension-ros.invalid">suspension_ros maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

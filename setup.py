@@ -1,0 +1,31 @@
+"""ament_python package definition; also a plain pip-installable Python package."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'suspension_ros'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
+        (f'share/{PACKAGE}', ['package.xml']),
+        (f'share/{PACKAGE}/config', glob('config/*.yaml')),
+        (f'share/{PACKAGE}/launch', glob('launch/*.launch.*')),
+    ],
+    install_requires=['setuptools', 'numpy', 'scipy', 'PyYAML', 'rosbags'],
+    zip_safe=True,
+    maintainer='suspension_ros maintainers',
+    maintainer_email='maintainers@suspension-ros.invalid',
+    description='Active vehicle suspension for ROS 2: nodes at 1 kHz, bags, offline analysis.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'suspension-sim = suspension_ros.cli.sim:main',
+            'suspension-analyze = suspension_ros.cli.analyze:main',
+        ],
+    },
+)

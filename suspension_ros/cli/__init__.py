@@ -1,0 +1,1 @@
+"""Console scripts: offline simulation, bag analysis, the demo and the stack runner."""

@@ -1,0 +1,12 @@
+"""Passive suspension: no active force; the spring and damper of the plant do all the work."""
+
+from __future__ import annotations
+
+from suspension_ros.core.controllers.base import ControllerInput
+
+
+class PassiveController:
+    """Always demands 0 N."""
+
+    def command(self, dt_s: float, measured: ControllerInput) -> float:
+        return 0.0

@@ -1,0 +1,65 @@
+"""Ideal force actuator: first-order lag, force saturation and rate limit.
+
+Dynamics (force F, demand u, time constant tau)::
+
+    u_sat = clip(u, -F_max, F_max)
+    dF/dt = clip((u_sat - F) / tau, -R_max, R_max)      (tau = 0: F follows u_sat at rate R_max)
+
+Per loop step the actuator advances over [t_k, t_k + dt] on the demand of step k (held) and
+returns the force at t_k + dt; the plant holds that force over the same interval. The lag is
+integrated exactly (exponential) where the rate limit is not active, so the result does not
+depend on dt beyond the hold itself; where the rate limit binds, the force moves by R_max dt.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from suspension_ros.core.parameters import param
+
+ACTUATOR_TYPES = ('ideal',)
+
+
+@dataclass(frozen=True)
+class ActuatorParams:
+    """Actuator parameters (the ``actuator`` node section)."""
+
+    type: str = param('ideal', '-', 'actuator model', choices=ACTUATOR_TYPES)
+    time_constant_s: float = param(0.005, 's', 'first-order lag time constant (0: no lag)', min=0.0, max=10.0)
+    max_force_n: float = param(5000.0, 'N', 'force saturation, symmetric', min=0.0, max=1e7)
+    max_force_rate_n_per_s: float = param(1.0e6, 'N/s', 'force rate limit', min=1e-6, max=1e12)
+
+
+@dataclass(frozen=True)
+class ActuatorOutput:
+    """What the actuator reports for one step: achieved and (saturated) demanded force, N."""
+
+    force_n: float
+    demand_n: float
+
+
+class IdealActuator:
+    """First-order lag with saturation and rate limit; state is the achieved force (N)."""
+
+    def __init__(self, params: ActuatorParams) -> None:
+        self.params = params
+        self._force_n = 0.0
+
+    @property
+    def force_n(self) -> float:
+        """Achieved force, N."""
+        return self._force_n
+
+    def step(self, dt_s: float, demand_n: float) -> ActuatorOutput:
+        """Advance over ``dt_s`` with ``demand_n`` held; returns the force at the end of the step."""
+        p = self.params
+        target = min(max(demand_n, -p.max_force_n), p.max_force_n)
+        f = self._force_n
+        if p.time_constant_s > 0.0:
+            lagged = target + (f - target) * math.exp(-dt_s / p.time_constant_s)
+        else:
+            lagged = target
+        max_move = p.max_force_rate_n_per_s * dt_s
+        self._force_n = f + min(max(lagged - f, -max_move), max_move)
+        return ActuatorOutput(self._force_n, target)

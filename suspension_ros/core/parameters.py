@@ -1,0 +1,178 @@
+"""Parameter schema: one declaration serves YAML validation offline and ROS parameter descriptors.
+
+Every parameter group is a frozen dataclass whose fields are declared with :func:`param`. The
+field metadata holds a :class:`ParamSpec` (type, unit, range, description, read-only), which
+
+- :func:`validate_value` uses to check a value read from a scenario file or an override, and
+- the node shells turn into ``rcl_interfaces`` ParameterDescriptors (``nodes/parameters.py``).
+
+Types follow ROS 2 parameter rules, not Python's: an integer literal such as ``3`` is *not*
+accepted for a float parameter, because a ROS node declared with a float default rejects it at
+declare time; the error says to write ``3.0``. Keeping the offline loader as strict as the nodes
+means a file that runs offline also starts the node graph.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any, Iterator, TypeVar
+
+from suspension_ros.core.errors import ParameterError
+
+ParamValue = float | int | bool | str
+
+T = TypeVar('T')
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """Declaration of one parameter.
+
+    Attributes
+    ----------
+    name : str
+        Parameter name as written in YAML (flat, SI unit in the name where it has one).
+    type : type
+        One of ``float``, ``int``, ``bool``, ``str``.
+    default : float | int | bool | str
+        Default value.
+    unit : str
+        SI unit, ``'-'`` for dimensionless or text values.
+    description : str
+        One line for users (shown in errors, the README and the ROS descriptor).
+    min, max : float | None
+        Inclusive bounds for numbers (None: unbounded).
+    choices : tuple of str | None
+        Allowed values of a text parameter.
+    read_only : bool
+        True where a change at run time makes no sense (masses, time step, model type).
+    """
+
+    name: str
+    type: type
+    default: ParamValue
+    unit: str
+    description: str
+    min: float | None = None
+    max: float | None = None
+    choices: tuple[str, ...] | None = None
+    read_only: bool = True
+
+    def range_text(self) -> str:
+        """Human-readable allowed range, e.g. ``'[0, 1e+05] kg'`` or ``'one of passive, skyhook'``."""
+        if self.choices is not None:
+            return 'one of ' + ', '.join(self.choices)
+        if self.type is bool:
+            return 'true or false'
+        if self.type is str:
+            return 'any text'
+        lo = '-inf' if self.min is None else f'{self.min:g}'
+        hi = 'inf' if self.max is None else f'{self.max:g}'
+        return f'[{lo}, {hi}] {self.unit}'
+
+
+def param(
+    default: ParamValue,
+    unit: str,
+    description: str,
+    *,
+    min: float | None = None,  # noqa: A002 - mirrors the ROS descriptor field name
+    max: float | None = None,  # noqa: A002
+    choices: tuple[str, ...] | None = None,
+    read_only: bool = True,
+) -> Any:
+    """Declare a dataclass field as a parameter; returns a ``dataclasses.field``."""
+    spec = ParamSpec(
+        name='',
+        type=type(default),
+        default=default,
+        unit=unit,
+        description=description,
+        min=min,
+        max=max,
+        choices=choices,
+        read_only=read_only,
+    )
+    return dataclasses.field(default=default, metadata={'spec': spec})
+
+
+def specs_of(cls: type) -> tuple[ParamSpec, ...]:
+    """The :class:`ParamSpec` of every field of a parameter dataclass, names filled in."""
+    return tuple(
+        dataclasses.replace(f.metadata['spec'], name=f.name)
+        for f in dataclasses.fields(cls)
+        if 'spec' in f.metadata
+    )
+
+
+def _type_name(t: type) -> str:
+    return {float: 'double', int: 'integer', bool: 'bool', str: 'string'}[t]
+
+
+def validate_value(spec: ParamSpec, value: Any, where: str) -> ParamValue:
+    """Check one value against its spec and return it (ints widened only where ROS would).
+
+    Parameters
+    ----------
+    spec : ParamSpec
+        The declaration.
+    value : Any
+        The value as parsed from YAML.
+    where : str
+        Context for the message, e.g. ``'config/bump.yaml: quarter_car_plant'``.
+
+    Raises
+    ------
+    ParameterError
+        Wrong type, out of range, not one of the choices, or not finite.
+    """
+    prefix = f'{where}: {spec.name} = {value!r}'
+    expected = spec.type
+    # bool is a subclass of int in Python but a distinct ROS parameter type.
+    actual_ok = type(value) is expected
+    if not actual_ok:
+        hint = ''
+        if expected is float and type(value) is int:
+            hint = f' (write {value}.0: ROS 2 reads {value} as an integer)'
+        raise ParameterError(
+            f'{prefix}: expected a {_type_name(expected)}, got a {_type_name_of(value)}{hint}; '
+            f'allowed: {spec.range_text()} ({spec.description})'
+        )
+    if expected is float and not math.isfinite(value):
+        raise ParameterError(f'{prefix}: must be finite; allowed: {spec.range_text()}')
+    if expected in (float, int):
+        if (spec.min is not None and value < spec.min) or (spec.max is not None and value > spec.max):
+            raise ParameterError(
+                f'{prefix}: out of range; allowed: {spec.range_text()} ({spec.description})'
+            )
+    if spec.choices is not None and value not in spec.choices:
+        raise ParameterError(f'{prefix}: not allowed; allowed: {spec.range_text()}')
+    return value
+
+
+def _type_name_of(value: Any) -> str:
+    for t in (bool, int, float, str):
+        if type(value) is t:
+            return _type_name(t)
+    return type(value).__name__
+
+
+def build(cls: type[T], values: dict[str, Any], where: str) -> T:
+    """Validate ``values`` (a subset of the fields) and build ``cls`` with defaults for the rest."""
+    checked = {}
+    for spec in specs_of(cls):
+        if spec.name in values:
+            checked[spec.name] = validate_value(spec, values[spec.name], where)
+    instance = cls(**checked)
+    check = getattr(instance, 'check', None)
+    if check is not None:
+        check(where)
+    return instance
+
+
+def iter_params(instance: Any) -> Iterator[tuple[ParamSpec, ParamValue]]:
+    """(spec, value) pairs of a parameter dataclass instance, in declaration order."""
+    for spec in specs_of(type(instance)):
+        yield spec, getattr(instance, spec.name)

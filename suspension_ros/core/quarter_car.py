@@ -1,0 +1,261 @@
+"""Two-degree-of-freedom quarter-car plant with gravity and tire lift-off.
+
+Coordinates (SI, z up): ``z_s`` body and ``z_u`` wheel displacement from *static equilibrium*,
+``z_r`` road height. The suspension deflection is ``d = z_s - z_u`` (extension positive). With the
+static preload carried by the spring, the equations of motion are::
+
+    m_s * a_s = F_susp - 0           F_susp = -k_s d - c_s (v_s - v_u) + F_a
+    m_u * a_u = -F_susp + F_t - W    W      = (m_s + m_u) g   (static tire load)
+    F_t       = max(0, W + k_t (z_r - z_u) + c_t (v_r - v_u))     if lift-off is on
+
+``F_susp`` is the dynamic force the suspension exerts on the body (the static preload m_s g
+balances gravity and is left out); ``F_a`` is the actuator force, positive when it pushes body
+and wheel apart. ``F_t`` is the *total* compressive tire contact force: the tire never pulls the
+wheel down, so when the total would be negative the wheel is airborne and ``F_t = 0``. Gravity
+acts on the airborne wheel through ``W``; in contact, ``W`` cancels the static part of ``F_t``.
+
+Integration is classical RK4 at the step it is given, inputs held over the step: the actuator
+force constant (zero-order hold, as the node graph delivers it) and the road as a first-order
+hold built from its sample and rate, ``z_r(t_k + tau) = z_r,k + v_r,k tau``, so that road height
+and road rate stay consistent inside the step. RK4 because the loop is fixed-step (the node graph
+and the offline run must take identical steps), explicit (each step costs four cheap derivative
+evaluations, well inside a 1 ms budget in Python), fourth-order accurate, and stable up to
+``omega * dt ~ 2.8``; the wheel-hop mode of a car (~10 Hz) at dt = 1 ms has ``omega * dt ~ 0.06``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from suspension_ros.core.errors import ParameterError
+from suspension_ros.core.parameters import param
+
+STANDARD_GRAVITY_M_S2 = 9.80665
+
+
+@dataclass(frozen=True)
+class QuarterCarParams:
+    """Quarter-car parameters. Defaults: seed 001 (Nkrumah et al., section 3.4)."""
+
+    sprung_mass_kg: float = param(300.0, 'kg', 'sprung (body) mass carried by this corner', min=1e-3, max=1e6)
+    unsprung_mass_kg: float = param(80.0, 'kg', 'unsprung (wheel, hub, axle share) mass', min=1e-3, max=1e6)
+    spring_stiffness_n_per_m: float = param(17200.0, 'N/m', 'suspension spring rate k_s', min=0.0, max=1e9)
+    damping_n_s_per_m: float = param(1200.0, 'N*s/m', 'suspension damper coefficient c_s', min=0.0, max=1e8)
+    tire_stiffness_n_per_m: float = param(196000.0, 'N/m', 'tire vertical stiffness k_t', min=1.0, max=1e10)
+    tire_damping_n_s_per_m: float = param(0.0, 'N*s/m', 'tire damping c_t (0: none)', min=0.0, max=1e7)
+    gravity_m_s2: float = param(STANDARD_GRAVITY_M_S2, 'm/s^2', 'gravitational acceleration', min=0.0, max=100.0)
+    tire_lift_off: bool = param(
+        True, '-', 'tire force is compressive only: the wheel leaves the road instead of being pulled down'
+    )
+    initial_sprung_displacement_m: float = param(
+        0.0, 'm', 'body displacement from static equilibrium at t = 0', min=-10.0, max=10.0
+    )
+    initial_unsprung_displacement_m: float = param(
+        0.0, 'm', 'wheel displacement from static equilibrium at t = 0', min=-10.0, max=10.0
+    )
+
+    @property
+    def static_tire_load_n(self) -> float:
+        """Static tire load W = (m_s + m_u) g, N."""
+        return (self.sprung_mass_kg + self.unsprung_mass_kg) * self.gravity_m_s2
+
+
+@dataclass(frozen=True)
+class PlantState:
+    """State at one instant: displacements from static equilibrium (m) and velocities (m/s)."""
+
+    sprung_position_m: float
+    sprung_velocity_m_s: float
+    unsprung_position_m: float
+    unsprung_velocity_m_s: float
+
+    @property
+    def deflection_m(self) -> float:
+        """Suspension deflection z_s - z_u, m (extension positive)."""
+        return self.sprung_position_m - self.unsprung_position_m
+
+    @property
+    def deflection_rate_m_s(self) -> float:
+        """Suspension deflection rate v_s - v_u, m/s."""
+        return self.sprung_velocity_m_s - self.unsprung_velocity_m_s
+
+
+@dataclass(frozen=True)
+class PlantOutputs:
+    """Forces and body acceleration at one instant, SI.
+
+    ``suspension_force_n`` is the dynamic force on the body (static preload excluded, actuator
+    included); ``tire_force_n`` the total compressive tire contact force (W at rest, 0 airborne);
+    ``body_acceleration_m_s2`` the body acceleration without gravity (0 at rest).
+    """
+
+    suspension_force_n: float
+    tire_force_n: float
+    body_acceleration_m_s2: float
+    unsprung_acceleration_m_s2: float
+
+
+class QuarterCar:
+    """The plant. Holds the state; :meth:`step` integrates it over one step of any length.
+
+    Parameters
+    ----------
+    params : QuarterCarParams
+        Validated parameters.
+    """
+
+    def __init__(self, params: QuarterCarParams) -> None:
+        self.params = params
+        p = params
+        self._ms = p.sprung_mass_kg
+        self._mu = p.unsprung_mass_kg
+        self._ks = p.spring_stiffness_n_per_m
+        self._cs = p.damping_n_s_per_m
+        self._kt = p.tire_stiffness_n_per_m
+        self._ct = p.tire_damping_n_s_per_m
+        self._w = p.static_tire_load_n
+        self._lift_off = p.tire_lift_off
+        self._x = (p.initial_sprung_displacement_m, 0.0, p.initial_unsprung_displacement_m, 0.0)
+        # Inputs held over the last step, used to evaluate forces and accelerations at the
+        # current state (the left limit at t_k, what a sensor sampled at t_k reads). Before the
+        # first step the road is flat and the actuator idle.
+        self._held_road = (0.0, 0.0)
+        self._held_force = 0.0
+        self._held_since_s = 0.0
+
+    @property
+    def state(self) -> PlantState:
+        """Current state."""
+        return PlantState(*self._x)
+
+    def set_state(self, state: PlantState) -> None:
+        """Overwrite the state (for tests and initial conditions)."""
+        self._x = (
+            state.sprung_position_m,
+            state.sprung_velocity_m_s,
+            state.unsprung_position_m,
+            state.unsprung_velocity_m_s,
+        )
+
+    def _forces(
+        self, x: tuple[float, float, float, float], zr: float, vr: float, fa: float
+    ) -> tuple[float, float]:
+        zs, vs, zu, vu = x
+        f_susp = -self._ks * (zs - zu) - self._cs * (vs - vu) + fa
+        f_tire = self._w + self._kt * (zr - zu) + self._ct * (vr - vu)
+        if self._lift_off and f_tire < 0.0:
+            f_tire = 0.0
+        return f_susp, f_tire
+
+    def _derivative(
+        self, x: tuple[float, float, float, float], zr: float, vr: float, fa: float
+    ) -> tuple[float, float, float, float]:
+        f_susp, f_tire = self._forces(x, zr, vr, fa)
+        return (x[1], f_susp / self._ms, x[3], (f_tire - f_susp - self._w) / self._mu)
+
+    def derivative(
+        self, state: PlantState, road_height_m: float, road_rate_m_s: float, actuator_force_n: float
+    ) -> np.ndarray:
+        """Time derivative of ``[z_s, v_s, z_u, v_u]``, shape (4,), SI (for tests and analysis)."""
+        x = (state.sprung_position_m, state.sprung_velocity_m_s, state.unsprung_position_m, state.unsprung_velocity_m_s)
+        return np.array(self._derivative(x, road_height_m, road_rate_m_s, actuator_force_n))
+
+    def outputs(self) -> PlantOutputs:
+        """Forces and accelerations at the current state with the inputs held over the last step."""
+        zr0, vr = self._held_road
+        f_susp, f_tire = self._forces(self._x, zr0 + vr * self._held_since_s, vr, self._held_force)
+        return PlantOutputs(
+            suspension_force_n=f_susp,
+            tire_force_n=f_tire,
+            body_acceleration_m_s2=f_susp / self._ms,
+            unsprung_acceleration_m_s2=(f_tire - f_susp - self._w) / self._mu,
+        )
+
+    def step(self, dt_s: float, road_height_m: float, road_rate_m_s: float, actuator_force_n: float) -> PlantState:
+        """Integrate over ``dt_s`` with the given inputs held (see module docstring); new state."""
+        if not dt_s > 0.0:
+            raise ParameterError(f'QuarterCar.step: dt_s = {dt_s!r} s, must be > 0')
+        x = self._x
+        zr, vr, fa = road_height_m, road_rate_m_s, actuator_force_n
+        h = dt_s
+        k1 = self._derivative(x, zr, vr, fa)
+        xm = tuple(xi + 0.5 * h * ki for xi, ki in zip(x, k1))
+        zr_mid = zr + 0.5 * h * vr
+        k2 = self._derivative(xm, zr_mid, vr, fa)
+        xm = tuple(xi + 0.5 * h * ki for xi, ki in zip(x, k2))
+        k3 = self._derivative(xm, zr_mid, vr, fa)
+        xe = tuple(xi + h * ki for xi, ki in zip(x, k3))
+        k4 = self._derivative(xe, zr + h * vr, vr, fa)
+        self._x = tuple(
+            xi + (h / 6.0) * (a + 2.0 * b + 2.0 * c + d) for xi, a, b, c, d in zip(x, k1, k2, k3, k4)
+        )
+        self._held_road = (zr, vr)
+        self._held_force = fa
+        self._held_since_s = h
+        return self.state
+
+
+def linear_state_space(p: QuarterCarParams) -> tuple[np.ndarray, np.ndarray]:
+    """Continuous linear model (tire always in contact) ``x' = A x + B u``.
+
+    State ``x = [z_s, v_s, z_u, v_u]`` (m, m/s, m, m/s); input ``u = [F_a, z_r, v_r]`` (N, m, m/s).
+    Derived here from the equations of motion in the module docstring (the matrices printed in
+    seed 001, eq. 13 and 19, have sign and placement typos, so they are not used).
+
+    Returns
+    -------
+    A : ndarray, shape (4, 4)
+    B : ndarray, shape (4, 3)
+    """
+    ms, mu = p.sprung_mass_kg, p.unsprung_mass_kg
+    ks, cs = p.spring_stiffness_n_per_m, p.damping_n_s_per_m
+    kt, ct = p.tire_stiffness_n_per_m, p.tire_damping_n_s_per_m
+    a = np.array(
+        [
+            [0.0, 1.0, 0.0, 0.0],
+            [-ks / ms, -cs / ms, ks / ms, cs / ms],
+            [0.0, 0.0, 0.0, 1.0],
+            [ks / mu, cs / mu, -(ks + kt) / mu, -(cs + ct) / mu],
+        ]
+    )
+    b = np.array(
+        [
+            [0.0, 0.0, 0.0],
+            [1.0 / ms, 0.0, 0.0],
+            [0.0, 0.0, 0.0],
+            [-1.0 / mu, kt / mu, ct / mu],
+        ]
+    )
+    return a, b
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One vibration mode of the linear model: natural frequency (Hz) and damping ratio (-)."""
+
+    natural_frequency_hz: float
+    damping_ratio: float
+
+
+def modes(p: QuarterCarParams) -> tuple[Mode, Mode]:
+    """Body and wheel-hop modes from the eigenvalues of :func:`linear_state_space`'s A.
+
+    For each complex pair ``lambda = -zeta w_n +/- j w_n sqrt(1 - zeta^2)``: ``w_n = |lambda|``,
+    ``zeta = -Re(lambda) / |lambda|``. Sorted by frequency: (body, wheel hop). An overdamped mode
+    gives two real eigenvalues; it is reported with the geometric mean of their magnitudes as
+    w_n and zeta = (sum of magnitudes) / (2 w_n) >= 1.
+    """
+    a, _ = linear_state_space(p)
+    eig = np.linalg.eigvals(a)
+    complex_pairs = sorted((e for e in eig if e.imag > 0.0), key=abs)
+    real_roots = sorted((e.real for e in eig if e.imag == 0.0), key=abs)
+    found = [Mode(abs(e) / (2.0 * math.pi), -e.real / abs(e)) for e in complex_pairs]
+    for i in range(0, len(real_roots) - 1, 2):
+        r1, r2 = abs(real_roots[i]), abs(real_roots[i + 1])
+        wn = math.sqrt(r1 * r2)
+        found.append(Mode(wn / (2.0 * math.pi), (r1 + r2) / (2.0 * wn)))
+    found.sort(key=lambda m: m.natural_frequency_hz)
+    return found[0], found[1]

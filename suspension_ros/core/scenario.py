@@ -1,0 +1,243 @@
+"""Scenario files: standard ROS 2 params files read without ROS.
+
+A scenario holds one section per node (``node_name: ros__parameters: {...}``) plus shared values
+under ``/**:``; the offline simulator and the node graph read the same file. Sections are matched
+against each node's fully qualified name as rcl does: a key without a leading ``/`` is taken
+from the root (``plant`` matches ``/plant`` only), ``*`` matches one name token and ``**`` any
+number of namespace tokens (``/**/plant`` matches ``/plant`` and ``/front_left/plant``). When
+several sections set the same parameter of a node, the one further down the file wins.
+
+Keys that no node of this package declares are *reported* in :attr:`Scenario.warnings`, not
+silently dropped; wrong types and out-of-range values raise :class:`ParameterError`.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable
+
+import yaml
+
+from suspension_ros.core.controllers.selection import ControllerParams
+from suspension_ros.core.errors import ParameterError, ScenarioError
+from suspension_ros.core.ideal_actuator import ActuatorParams
+from suspension_ros.core.parameters import ParamSpec, build, param, specs_of
+from suspension_ros.core.quarter_car import QuarterCarParams
+from suspension_ros.core.road import RoadParams
+
+
+@dataclass(frozen=True)
+class SharedParams:
+    """Values every node of the loop uses (usually under ``/**:``)."""
+
+    time_step_s: float = param(0.001, 's', 'loop time step dt (1 kHz default)', min=1e-6, max=0.1)
+    duration_s: float = param(5.0, 's', 'simulated duration of a run', min=0.0, max=1e6)
+
+    def check(self, where: str) -> None:
+        """Cross-parameter check: at least one step."""
+        if self.duration_s < self.time_step_s:
+            raise ParameterError(
+                f'{where}: duration_s = {self.duration_s!r} s is shorter than time_step_s = '
+                f'{self.time_step_s!r} s; a run needs at least one step'
+            )
+
+    @property
+    def step_count(self) -> int:
+        """Number of loop steps N = round(duration / dt)."""
+        return int(round(self.duration_s / self.time_step_s))
+
+
+#: Node name -> the parameter groups it declares (SharedParams comes with every node).
+NODE_PARAMS: dict[str, tuple[type, ...]] = {
+    'road_generator': (SharedParams, RoadParams),
+    'quarter_car_plant': (SharedParams, QuarterCarParams),
+    'actuator': (SharedParams, ActuatorParams),
+    'controller': (SharedParams, ControllerParams),
+}
+
+#: Parameters every ROS 2 node has; not ours, but not unknown either.
+ROS_BUILTIN_KEYS = ('use_sim_time', 'start_type_description_service')
+ROS_BUILTIN_PREFIXES = ('qos_overrides.',)
+
+
+def node_specs(node: str) -> tuple[ParamSpec, ...]:
+    """Every parameter that ``node`` declares, shared ones first."""
+    return tuple(s for group in NODE_PARAMS[node] for s in specs_of(group))
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario: one parameter group per model, plus where it came from."""
+
+    shared: SharedParams = field(default_factory=SharedParams)
+    road: RoadParams = field(default_factory=RoadParams)
+    plant: QuarterCarParams = field(default_factory=QuarterCarParams)
+    actuator: ActuatorParams = field(default_factory=ActuatorParams)
+    controller: ControllerParams = field(default_factory=ControllerParams)
+    source: str = '<defaults>'
+    warnings: tuple[str, ...] = ()
+    #: Effective values per node, as the node graph would receive them (for bags and reports).
+    values: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+
+def pattern_matches(pattern: str, fully_qualified_name: str) -> bool:
+    """Whether a params-file section key matches a node's fully qualified name (``/ns/name``)."""
+    if not pattern.startswith('/'):
+        pattern = '/' + pattern
+    regex = ''
+    for token in pattern.split('/')[1:]:
+        if token == '**':
+            regex += '(?:/[^/]+)*'
+        else:
+            regex += '/' + re.escape(token).replace(r'\*', '[^/]*')
+    return re.fullmatch(regex, fully_qualified_name) is not None
+
+
+def _flatten(values: dict[str, Any], prefix: str = '') -> dict[str, Any]:
+    """Nested mappings become dotted names, as ROS 2 reads them."""
+    flat: dict[str, Any] = {}
+    for key, value in values.items():
+        name = f'{prefix}{key}'
+        if isinstance(value, dict):
+            flat.update(_flatten(value, name + '.'))
+        else:
+            flat[name] = value
+    return flat
+
+
+def _is_builtin(key: str) -> bool:
+    return key in ROS_BUILTIN_KEYS or key.startswith(ROS_BUILTIN_PREFIXES)
+
+
+def parse_override(text: str) -> tuple[str | None, str, Any]:
+    """Parse ``[node:]name:=value`` (the ``ros2 run ... -p`` syntax); the value is read as YAML.
+
+    Returns (node or None for every node, parameter name, value).
+    """
+    if ':=' not in text:
+        raise ScenarioError(f'override {text!r}: expected [node:]name:=value, e.g. controller:type:=skyhook')
+    target, raw = text.split(':=', 1)
+    node, _, name = target.rpartition(':')
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else ''
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f'override {text!r}: value is not valid YAML: {exc}') from exc
+    return (node or None), name, value
+
+
+def read_sections(path: Path) -> list[tuple[str, dict[str, Any]]]:
+    """The ``(section key, flat parameters)`` pairs of a params file, in file order."""
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise ScenarioError(f'{path}: cannot read scenario: {exc.strerror}') from exc
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f'{path}: not valid YAML: {exc}') from exc
+    if doc is None:
+        return []
+    if not isinstance(doc, dict):
+        raise ScenarioError(f'{path}: expected a mapping of node names to ros__parameters, got {type(doc).__name__}')
+    sections = []
+    for key, body in doc.items():
+        if not isinstance(body, dict) or 'ros__parameters' not in body:
+            raise ScenarioError(
+                f'{path}: section {key!r} has no ros__parameters mapping '
+                f'(expected "{key}:\\n  ros__parameters:\\n    name: value")'
+            )
+        params = body['ros__parameters'] or {}
+        if not isinstance(params, dict):
+            raise ScenarioError(f'{path}: {key}.ros__parameters must be a mapping, got {type(params).__name__}')
+        sections.append((str(key), _flatten(params)))
+    return sections
+
+
+def load_scenario(
+    path: str | Path | None = None,
+    overrides: Iterable[str] = (),
+    namespace: str = '/',
+) -> Scenario:
+    """Read, validate and build a scenario.
+
+    Parameters
+    ----------
+    path : str or Path or None
+        Params file; None gives the defaults.
+    overrides : iterable of str
+        ``[node:]name:=value`` items applied after the file, in order (they win).
+    namespace : str
+        Namespace the nodes would run in (``/front_left``); selects which sections apply.
+
+    Raises
+    ------
+    ScenarioError
+        Unreadable file or wrong structure.
+    ParameterError
+        A value of the wrong type or out of range; the message names file, node, key, range, unit.
+    """
+    source = str(path) if path is not None else '<defaults>'
+    sections = read_sections(Path(path)) if path is not None else []
+    ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
+    warnings: list[str] = []
+    effective: dict[str, dict[str, tuple[Any, str]]] = {node: {} for node in NODE_PARAMS}
+    declared = {node: {s.name for s in node_specs(node)} for node in NODE_PARAMS}
+
+    for key, params in sections:
+        matched = [node for node in NODE_PARAMS if pattern_matches(key, f'{ns}/{node}')]
+        if not matched:
+            warnings.append(
+                f'{source}: section {key!r} matches none of the nodes '
+                f'{", ".join(NODE_PARAMS)} in namespace {ns or "/"}; its keys are not used'
+            )
+            continue
+        for name, value in params.items():
+            users = [node for node in matched if name in declared[node]]
+            if not users and not _is_builtin(name):
+                warnings.append(
+                    f'{source}: {key}: {name!r} is not a parameter of '
+                    f'{" or ".join(matched)} (unknown key, ignored)'
+                )
+            for node in users:
+                effective[node][name] = (value, f'{source}: {key}')
+
+    for text in overrides:
+        node, name, value = parse_override(text)
+        targets = [n for n in NODE_PARAMS if node in (None, n) and name in declared[n]]
+        if node is not None and node not in NODE_PARAMS:
+            raise ScenarioError(f'override {text!r}: unknown node {node!r}; nodes: {", ".join(NODE_PARAMS)}')
+        if not targets:
+            raise ScenarioError(f'override {text!r}: no node declares a parameter {name!r}')
+        for n in targets:
+            effective[n][name] = (value, f'override {text!r}: {n}')
+
+    groups: dict[type, Any] = {}
+    for node, group_types in NODE_PARAMS.items():
+        for group in group_types:
+            names = {s.name for s in specs_of(group)}
+            # Each value carries its own origin so errors name the file and section it came from.
+            for name, (value, where) in effective[node].items():
+                if name in names:
+                    build(group, {name: value}, where)
+            built = build(group, {k: v for k, (v, _) in effective[node].items() if k in names}, f'{source}: {node}')
+            if group in groups and groups[group] != built:
+                raise ParameterError(
+                    f'{source}: {group.__name__} differs between nodes ({node} vs another): '
+                    'shared values must be set under /** so every node agrees'
+                )
+            groups[group] = built
+
+    values = {
+        node: {s.name: getattr(groups[g], s.name) for g in gts for s in specs_of(g)}
+        for node, gts in NODE_PARAMS.items()
+    }
+    return Scenario(
+        shared=groups[SharedParams],
+        road=groups[RoadParams],
+        plant=groups[QuarterCarParams],
+        actuator=groups[ActuatorParams],
+        controller=groups[ControllerParams],
+        source=source,
+        warnings=tuple(warnings),
+        values=values,
+    )
