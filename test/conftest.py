@@ -7,4 +7,4 @@ import random
 
 # Set before any test imports rclpy or starts a node process (children inherit the environment).
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 100)))
+os.environ['ROS_DOMAIN_ID'] = str(random.SystemRandom().randint(1, 100))

@@ -1,0 +1,131 @@
+"""The topic contract: names, message types and what each field carries (SI units, z up).
+
+This is the one place that maps model values to message fields and back. It knows no message
+library: it produces and reads plain tuples, which ``nodes/`` copies into rclpy messages and
+``bags/`` into rosbags messages. Topic names are relative so that ``-r __ns:=/front_left`` moves a
+whole corner; only ``/clock`` is absolute.
+
+| topic | type | content |
+|---|---|---|
+| ``road/profile`` | sensor_msgs/JointState | ``road``: position = height (m), velocity = rate (m/s), effort = 0 |
+| ``plant/state`` | sensor_msgs/JointState | ``sprung``, ``unsprung``: position (m from static equilibrium), velocity (m/s); effort = suspension force on the body (N, dynamic, actuator included), tire contact force (N, total, 0 airborne) |
+| ``plant/body_imu`` | sensor_msgs/Imu | linear_acceleration.z = body specific force (m/s^2, gravity *included* as an accelerometer reads it, REP 145) |
+| ``controller/command`` | sensor_msgs/JointState | ``actuator``: effort = demanded force (N), position = velocity = 0 |
+| ``actuator/state`` | sensor_msgs/JointState | one entry per channel (``force``, ``demand``, ...): position = value (N for forces), velocity = effort = 0 |
+| ``/clock`` | rosgraph_msgs/Clock | lock-step only, published by the plant |
+
+Every array of a JointState is filled (never left empty): rclpy pads an empty trailing float64[]
+with bytes that ``rosbags`` refuses to deserialise.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+from suspension_ros.core.ideal_actuator import ActuatorOutput
+from suspension_ros.core.quarter_car import PlantOutputs, PlantState
+from suspension_ros.core.road import RoadSample
+
+
+@dataclass(frozen=True)
+class Topic:
+    """A topic of the loop: relative name and ROS 2 message type."""
+
+    name: str
+    msgtype: str
+
+
+ROAD_PROFILE = Topic('road/profile', 'sensor_msgs/msg/JointState')
+PLANT_STATE = Topic('plant/state', 'sensor_msgs/msg/JointState')
+BODY_IMU = Topic('plant/body_imu', 'sensor_msgs/msg/Imu')
+CONTROLLER_COMMAND = Topic('controller/command', 'sensor_msgs/msg/JointState')
+ACTUATOR_STATE = Topic('actuator/state', 'sensor_msgs/msg/JointState')
+CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock')
+
+#: The topics one loop step publishes, once each per step.
+LOOP_TOPICS = (ROAD_PROFILE, PLANT_STATE, BODY_IMU, CONTROLLER_COMMAND, ACTUATOR_STATE)
+
+#: Default IMU frame (the body of this corner).
+IMU_FRAME_ID = 'base_link'
+
+
+@dataclass(frozen=True)
+class JointStateFields:
+    """The four parallel arrays of a sensor_msgs/JointState."""
+
+    name: tuple[str, ...]
+    position: tuple[float, ...]
+    velocity: tuple[float, ...]
+    effort: tuple[float, ...]
+
+    def value(self, channel: str, field: str) -> float:
+        """Value of ``field`` ('position', 'velocity', 'effort') for the entry named ``channel``."""
+        try:
+            i = self.name.index(channel)
+        except ValueError:
+            raise KeyError(f'JointState has no entry {channel!r}; entries: {list(self.name)}') from None
+        return getattr(self, field)[i]
+
+
+def joint_state_fields(
+    name: Sequence[str], position: Sequence[float], velocity: Sequence[float], effort: Sequence[float]
+) -> JointStateFields:
+    """Build fields from any message's arrays (tolerates missing velocity/effort: filled with 0)."""
+    n = len(name)
+    fill = (0.0,) * n
+    return JointStateFields(
+        tuple(name),
+        tuple(float(v) for v in position) or fill,
+        tuple(float(v) for v in velocity) or fill,
+        tuple(float(v) for v in effort) or fill,
+    )
+
+
+def road_fields(sample: RoadSample) -> JointStateFields:
+    return JointStateFields(('road',), (sample.height_m,), (sample.rate_m_s,), (0.0,))
+
+
+def road_from_fields(f: JointStateFields) -> RoadSample:
+    return RoadSample(f.value('road', 'position'), f.value('road', 'velocity'))
+
+
+def plant_state_fields(state: PlantState, outputs: PlantOutputs) -> JointStateFields:
+    return JointStateFields(
+        ('sprung', 'unsprung'),
+        (state.sprung_position_m, state.unsprung_position_m),
+        (state.sprung_velocity_m_s, state.unsprung_velocity_m_s),
+        (outputs.suspension_force_n, outputs.tire_force_n),
+    )
+
+
+def plant_state_from_fields(f: JointStateFields) -> tuple[PlantState, float, float]:
+    """(state, suspension force N, tire force N)."""
+    state = PlantState(
+        f.value('sprung', 'position'),
+        f.value('sprung', 'velocity'),
+        f.value('unsprung', 'position'),
+        f.value('unsprung', 'velocity'),
+    )
+    return state, f.value('sprung', 'effort'), f.value('unsprung', 'effort')
+
+
+def command_fields(demand_n: float) -> JointStateFields:
+    return JointStateFields(('actuator',), (0.0,), (0.0,), (demand_n,))
+
+
+def command_from_fields(f: JointStateFields) -> float:
+    return f.value('actuator', 'effort')
+
+
+def actuator_fields(output: ActuatorOutput) -> JointStateFields:
+    return JointStateFields(('force', 'demand'), (output.force_n, output.demand_n), (0.0, 0.0), (0.0, 0.0))
+
+
+def actuator_from_fields(f: JointStateFields) -> ActuatorOutput:
+    return ActuatorOutput(f.value('force', 'position'), f.value('demand', 'position'))
+
+
+def imu_specific_force_z(body_acceleration_m_s2: float, gravity_m_s2: float) -> float:
+    """What a body-mounted accelerometer reads along z: acceleration plus gravity, m/s^2."""
+    return body_acceleration_m_s2 + gravity_m_s2
