@@ -24,7 +24,7 @@ test: venv
 	$(BIN)/python -m pytest -q test
 
 demo: venv
-	$(BIN)/python -m suspension_ros.cli.demo --out $(DEMO_DIR)
+	$(BIN)/python -m suspension_ros.cli.demo --scenario config/quarter_car_bump.yaml --out $(DEMO_DIR)
 
 constraints: venv
 	(echo "# Every package of a working .venv, pinned (pip freeze); regenerate with 'make constraints'."; \

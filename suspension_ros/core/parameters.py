@@ -137,7 +137,7 @@ def validate_value(spec: ParamSpec, value: Any, where: str) -> ParamValue:
         if expected is float and type(value) is int:
             hint = f' (write {value}.0: ROS 2 reads {value} as an integer)'
         raise ParameterError(
-            f'{prefix}: expected a {_type_name(expected)}, got a {_type_name_of(value)}{hint}; '
+            f'{prefix}: expected {_article(_type_name(expected))}, got {_article(_type_name_of(value))}{hint}; '
             f'allowed: {spec.range_text()} ({spec.description})'
         )
     if expected is float and not math.isfinite(value):
@@ -150,6 +150,10 @@ def validate_value(spec: ParamSpec, value: Any, where: str) -> ParamValue:
     if spec.choices is not None and value not in spec.choices:
         raise ParameterError(f'{prefix}: not allowed; allowed: {spec.range_text()}')
     return value
+
+
+def _article(word: str) -> str:
+    return ('an ' if word[0] in 'aeiou' else 'a ') + word
 
 
 def _type_name_of(value: Any) -> str:

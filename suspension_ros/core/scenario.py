@@ -23,7 +23,7 @@ import yaml
 from suspension_ros.core.controllers.selection import ControllerParams
 from suspension_ros.core.errors import ParameterError, ScenarioError
 from suspension_ros.core.ideal_actuator import ActuatorParams
-from suspension_ros.core.parameters import ParamSpec, build, param, specs_of
+from suspension_ros.core.parameters import ParamSpec, build, param, specs_of, validate_value
 from suspension_ros.core.quarter_car import QuarterCarParams
 from suspension_ros.core.road import RoadParams
 
@@ -95,6 +95,26 @@ def pattern_matches(pattern: str, fully_qualified_name: str) -> bool:
     return re.fullmatch(regex, fully_qualified_name) is not None
 
 
+class _ParamsLoader(yaml.SafeLoader):
+    """YAML as rcl_yaml_param_parser reads it: ``1e6`` and ``1.0e6`` are doubles.
+
+    PyYAML follows YAML 1.1, where a float needs a dot and a signed exponent (``1.0e+6``) and
+    ``1.0e6`` is a string; rcl parses numbers with strtod, so a file that starts the nodes would be
+    rejected offline. The extra resolver closes that gap.
+    """
+
+
+_ParamsLoader.add_implicit_resolver(
+    'tag:yaml.org,2002:float',
+    re.compile(r'^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$'),
+    list('-+0123456789'),
+)
+
+
+def _load_yaml(text: str) -> Any:
+    return yaml.load(text, Loader=_ParamsLoader)  # noqa: S506 - a SafeLoader subclass
+
+
 def _flatten(values: dict[str, Any], prefix: str = '') -> dict[str, Any]:
     """Nested mappings become dotted names, as ROS 2 reads them."""
     flat: dict[str, Any] = {}
@@ -121,7 +141,7 @@ def parse_override(text: str) -> tuple[str | None, str, Any]:
     target, raw = text.split(':=', 1)
     node, _, name = target.rpartition(':')
     try:
-        value = yaml.safe_load(raw) if raw.strip() else ''
+        value = _load_yaml(raw) if raw.strip() else ''
     except yaml.YAMLError as exc:
         raise ScenarioError(f'override {text!r}: value is not valid YAML: {exc}') from exc
     return (node or None), name, value
@@ -130,7 +150,7 @@ def parse_override(text: str) -> tuple[str | None, str, Any]:
 def read_sections(path: Path) -> list[tuple[str, dict[str, Any]]]:
     """The ``(section key, flat parameters)`` pairs of a params file, in file order."""
     try:
-        doc = yaml.safe_load(path.read_text())
+        doc = _load_yaml(path.read_text())
     except OSError as exc:
         raise ScenarioError(f'{path}: cannot read scenario: {exc.strerror}') from exc
     except yaml.YAMLError as exc:
@@ -214,12 +234,14 @@ def load_scenario(
     groups: dict[type, Any] = {}
     for node, group_types in NODE_PARAMS.items():
         for group in group_types:
-            names = {s.name for s in specs_of(group)}
-            # Each value carries its own origin so errors name the file and section it came from.
-            for name, (value, where) in effective[node].items():
-                if name in names:
-                    build(group, {name: value}, where)
-            built = build(group, {k: v for k, (v, _) in effective[node].items() if k in names}, f'{source}: {node}')
+            specs = {s.name: s for s in specs_of(group)}
+            # Each value is checked with its own origin so errors name the section it came from.
+            checked = {
+                name: validate_value(specs[name], value, where)
+                for name, (value, where) in effective[node].items()
+                if name in specs
+            }
+            built = build(group, checked, f'{source}: {node}')
             if group in groups and groups[group] != built:
                 raise ParameterError(
                     f'{source}: {group.__name__} differs between nodes ({node} vs another): '
@@ -241,3 +263,13 @@ def load_scenario(
         warnings=tuple(warnings),
         values=values,
     )
+
+
+def scenario_to_yaml(scenario: Scenario) -> str:
+    """The effective parameters as a params file (one section per node), for bags and reports.
+
+    Loading the text again gives the same scenario; floats keep a decimal point so that the
+    file stays valid for ROS 2 typed parameters.
+    """
+    doc = {f'/**/{node}': {'ros__parameters': dict(values)} for node, values in scenario.values.items()}
+    return f'# effective parameters of {scenario.source}\n' + yaml.safe_dump(doc, sort_keys=False)
