@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from suspension_ros.core.controllers import Controller, ControllerInput, make_controller
+from suspension_ros.core.errors import ParameterError
 from suspension_ros.core.ideal_actuator import ActuatorOutput, IdealActuator
 from suspension_ros.core.quarter_car import PlantOutputs, PlantState, QuarterCar
 from suspension_ros.core.road import RoadProfile, RoadSample, make_road
@@ -75,6 +76,11 @@ def simulate(scenario: Scenario, duration_s: float | None = None) -> RunRecord:
     """Run a scenario offline for ``duration_s`` (default: the scenario's) and record every step."""
     loop = ClosedLoop(scenario)
     duration = scenario.shared.duration_s if duration_s is None else duration_s
+    if not duration > 0.0:
+        raise ParameterError(
+            f'{scenario.source}: duration_s = {duration!r} s: an offline run needs a duration > 0 '
+            '(0, "until stopped", is for the node graph)'
+        )
     n = int(round(duration / loop.dt_s))
     rec = RunRecord.empty(n)
     for k in range(n):

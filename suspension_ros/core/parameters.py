@@ -21,7 +21,7 @@ from typing import Any, Iterator, TypeVar
 
 from suspension_ros.core.errors import ParameterError
 
-ParamValue = float | int | bool | str
+ParamValue = float | int | bool | str | tuple[str, ...]
 
 T = TypeVar('T')
 
@@ -35,7 +35,7 @@ class ParamSpec:
     name : str
         Parameter name as written in YAML (flat, SI unit in the name where it has one).
     type : type
-        One of ``float``, ``int``, ``bool``, ``str``.
+        One of ``float``, ``int``, ``bool``, ``str``, or ``tuple`` for a string array.
     default : float | int | bool | str
         Default value.
     unit : str
@@ -48,6 +48,8 @@ class ParamSpec:
         Allowed values of a text parameter.
     read_only : bool
         True where a change at run time makes no sense (masses, time step, model type).
+    shared : bool
+        Several nodes declare it and they must agree (set it under ``/**``).
     """
 
     name: str
@@ -59,6 +61,7 @@ class ParamSpec:
     max: float | None = None
     choices: tuple[str, ...] | None = None
     read_only: bool = True
+    shared: bool = False
 
     def range_text(self) -> str:
         """Human-readable allowed range, e.g. ``'[0, 1e+05] kg'`` or ``'one of passive, skyhook'``."""
@@ -68,6 +71,8 @@ class ParamSpec:
             return 'true or false'
         if self.type is str:
             return 'any text'
+        if self.type is tuple:
+            return 'a list of text'
         lo = '-inf' if self.min is None else f'{self.min:g}'
         hi = 'inf' if self.max is None else f'{self.max:g}'
         return f'[{lo}, {hi}] {self.unit}'
@@ -82,6 +87,7 @@ def param(
     max: float | None = None,  # noqa: A002
     choices: tuple[str, ...] | None = None,
     read_only: bool = True,
+    shared: bool = False,
 ) -> Any:
     """Declare a dataclass field as a parameter; returns a ``dataclasses.field``."""
     spec = ParamSpec(
@@ -94,6 +100,7 @@ def param(
         max=max,
         choices=choices,
         read_only=read_only,
+        shared=shared,
     )
     return dataclasses.field(default=default, metadata={'spec': spec})
 
@@ -108,7 +115,7 @@ def specs_of(cls: type) -> tuple[ParamSpec, ...]:
 
 
 def _type_name(t: type) -> str:
-    return {float: 'double', int: 'integer', bool: 'bool', str: 'string'}[t]
+    return {float: 'double', int: 'integer', bool: 'bool', str: 'string', tuple: 'string array'}[t]
 
 
 def validate_value(spec: ParamSpec, value: Any, where: str) -> ParamValue:
@@ -130,6 +137,8 @@ def validate_value(spec: ParamSpec, value: Any, where: str) -> ParamValue:
     """
     prefix = f'{where}: {spec.name} = {value!r}'
     expected = spec.type
+    if expected is tuple and isinstance(value, (list, tuple)) and all(type(v) is str for v in value):
+        return tuple(value)
     # bool is a subclass of int in Python but a distinct ROS parameter type.
     actual_ok = type(value) is expected
     if not actual_ok:
@@ -157,7 +166,7 @@ def _article(word: str) -> str:
 
 
 def _type_name_of(value: Any) -> str:
-    for t in (bool, int, float, str):
+    for t in (bool, int, float, str, tuple):
         if type(value) is t:
             return _type_name(t)
     return type(value).__name__

@@ -36,6 +36,11 @@ from suspension_ros.core.parameters import param
 STANDARD_GRAVITY_M_S2 = 9.80665
 
 
+def gravity_param() -> float:
+    """The gravity parameter; every node that declares it must get the same value (set under /**)."""
+    return param(STANDARD_GRAVITY_M_S2, 'm/s^2', 'gravitational acceleration', min=0.0, max=100.0, shared=True)
+
+
 @dataclass(frozen=True)
 class QuarterCarParams:
     """Quarter-car parameters. Defaults: seed 001 (Nkrumah et al., section 3.4)."""
@@ -46,7 +51,7 @@ class QuarterCarParams:
     damping_n_s_per_m: float = param(1200.0, 'N*s/m', 'suspension damper coefficient c_s', min=0.0, max=1e8)
     tire_stiffness_n_per_m: float = param(196000.0, 'N/m', 'tire vertical stiffness k_t', min=1.0, max=1e10)
     tire_damping_n_s_per_m: float = param(0.0, 'N*s/m', 'tire damping c_t (0: none)', min=0.0, max=1e7)
-    gravity_m_s2: float = param(STANDARD_GRAVITY_M_S2, 'm/s^2', 'gravitational acceleration', min=0.0, max=100.0)
+    gravity_m_s2: float = gravity_param()
     tire_lift_off: bool = param(
         True, '-', 'tire force is compressive only: the wheel leaves the road instead of being pulled down'
     )

@@ -24,37 +24,91 @@ from suspension_ros.core.controllers.selection import ControllerParams
 from suspension_ros.core.errors import ParameterError, ScenarioError
 from suspension_ros.core.ideal_actuator import ActuatorParams
 from suspension_ros.core.parameters import ParamSpec, build, param, specs_of, validate_value
-from suspension_ros.core.quarter_car import QuarterCarParams
+from suspension_ros.contract import LOOP_TOPICS
+from suspension_ros.core.quarter_car import QuarterCarParams, gravity_param
 from suspension_ros.core.road import RoadParams
+
+
+LOOP_MODES = ('lock_step', 'real_time')
 
 
 @dataclass(frozen=True)
 class SharedParams:
-    """Values every node of the loop uses (usually under ``/**:``)."""
+    """Values every node of the loop uses (set them under ``/**:`` so all nodes agree)."""
 
-    time_step_s: float = param(0.001, 's', 'loop time step dt (1 kHz default)', min=1e-6, max=0.1)
-    duration_s: float = param(5.0, 's', 'simulated duration of a run', min=0.0, max=1e6)
+    time_step_s: float = param(0.001, 's', 'loop time step dt (1 kHz default)', min=1e-6, max=0.1, shared=True)
+    duration_s: float = param(
+        5.0, 's', 'duration of a run (node graph: 0 runs until stopped)', min=0.0, max=1e6, shared=True
+    )
+    loop_mode: str = param(
+        'lock_step', '-', 'lock_step: deterministic, plant owns /clock; real_time: 1 kHz steady timers',
+        choices=LOOP_MODES, shared=True,
+    )
+    qos_depth: int = param(10, '-', 'history depth of the loop topics (KEEP_LAST)', min=1, max=100000, shared=True)
+    qos_reliability: str = param(
+        'reliable', '-', 'reliability of the loop topics', choices=('reliable', 'best_effort'), shared=True
+    )
+    qos_durability: str = param(
+        'transient_local', '-',
+        'durability of the loop topics (transient_local covers discovery races at start; '
+        'volatile to match volatile publishers of another stack)',
+        choices=('transient_local', 'volatile'), shared=True,
+    )
+    start_timeout_s: float = param(
+        30.0, 's', 'how long a node waits for its peers to match before it gives up', min=0.1, max=3600.0, shared=True
+    )
 
     def check(self, where: str) -> None:
-        """Cross-parameter check: at least one step."""
-        if self.duration_s < self.time_step_s:
+        """Cross-parameter check: at least one step, unless the run is unbounded (0)."""
+        if 0.0 < self.duration_s < self.time_step_s:
             raise ParameterError(
                 f'{where}: duration_s = {self.duration_s!r} s is shorter than time_step_s = '
-                f'{self.time_step_s!r} s; a run needs at least one step'
+                f'{self.time_step_s!r} s; a run needs at least one step (0: until stopped)'
             )
 
     @property
-    def step_count(self) -> int:
-        """Number of loop steps N = round(duration / dt)."""
+    def step_count(self) -> int | None:
+        """Number of loop steps N = round(duration / dt); None for an unbounded run."""
+        if self.duration_s == 0.0:
+            return None
         return int(round(self.duration_s / self.time_step_s))
+
+
+@dataclass(frozen=True)
+class PlantLoopParams:
+    """How the plant starts the lock-step loop."""
+
+    min_state_subscribers: int = param(
+        1, '-', 'matched subscriptions on plant/state to wait for before step 0 '
+        '(controller, actuator and recorder in the launch file: 3)', min=0, max=1000,
+    )
+
+
+@dataclass(frozen=True)
+class BodyImuParams:
+    """What a node reading plant/body_imu needs to remove gravity from it."""
+
+    gravity_m_s2: float = gravity_param()
+
+
+@dataclass(frozen=True)
+class RecorderParams:
+    """The bag_recorder node."""
+
+    bag_path: str = param('', '-', 'bag folder to create (empty: bag_<date>_<time> in the working directory)')
+    storage: str = param('mcap', '-', 'rosbag2 storage plugin', choices=('mcap', 'sqlite3'))
+    topics: tuple[str, ...] = param(
+        tuple(t.name for t in LOOP_TOPICS), '-', 'topics to record (relative names follow the namespace)'
+    )
 
 
 #: Node name -> the parameter groups it declares (SharedParams comes with every node).
 NODE_PARAMS: dict[str, tuple[type, ...]] = {
     'road_generator': (SharedParams, RoadParams),
-    'quarter_car_plant': (SharedParams, QuarterCarParams),
+    'quarter_car_plant': (SharedParams, QuarterCarParams, PlantLoopParams),
     'actuator': (SharedParams, ActuatorParams),
-    'controller': (SharedParams, ControllerParams),
+    'controller': (SharedParams, ControllerParams, BodyImuParams),
+    'bag_recorder': (SharedParams, RecorderParams),
 }
 
 #: Parameters every ROS 2 node has; not ours, but not unknown either.
@@ -232,6 +286,7 @@ def load_scenario(
             effective[n][name] = (value, f'override {text!r}: {n}')
 
     groups: dict[type, Any] = {}
+    agreed: dict[str, tuple[str, Any]] = {}
     for node, group_types in NODE_PARAMS.items():
         for group in group_types:
             specs = {s.name: s for s in specs_of(group)}
@@ -242,12 +297,15 @@ def load_scenario(
                 if name in specs
             }
             built = build(group, checked, f'{source}: {node}')
-            if group in groups and groups[group] != built:
-                raise ParameterError(
-                    f'{source}: {group.__name__} differs between nodes ({node} vs another): '
-                    'shared values must be set under /** so every node agrees'
-                )
-            groups[group] = built
+            groups.setdefault(group, built)
+            for name in (n for n, spec in specs.items() if spec.shared):
+                value = getattr(built, name)
+                first_node, first_value = agreed.setdefault(name, (node, value))
+                if value != first_value:
+                    raise ParameterError(
+                        f'{source}: {name} is {first_value!r} for {first_node} but {value!r} for {node}; '
+                        f'a parameter several nodes declare must agree: set it under /**'
+                    )
 
     values = {
         node: {s.name: getattr(groups[g], s.name) for g in gts for s in specs_of(g)}
@@ -271,5 +329,8 @@ def scenario_to_yaml(scenario: Scenario) -> str:
     Loading the text again gives the same scenario; floats keep a decimal point so that the
     file stays valid for ROS 2 typed parameters.
     """
-    doc = {f'/**/{node}': {'ros__parameters': dict(values)} for node, values in scenario.values.items()}
+    doc = {
+        f'/**/{node}': {'ros__parameters': {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}}
+        for node, values in scenario.values.items()
+    }
     return f'# effective parameters of {scenario.source}\n' + yaml.safe_dump(doc, sort_keys=False)
