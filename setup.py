@@ -26,6 +26,10 @@ setup(
         'console_scripts': [
             'suspension-sim = suspension_ros.cli.sim:main',
             'suspension-analyze = suspension_ros.cli.analyze:main',
+            'road_generator = suspension_ros.nodes.road_generator:main',
+            'quarter_car_plant = suspension_ros.nodes.quarter_car_plant:main',
+            'actuator = suspension_ros.nodes.actuator:main',
+            'controller = suspension_ros.nodes.controller:main',
         ],
     },
 )
