@@ -1,0 +1,450 @@
+"""Reading a run back from a rosbag2 bag (ours or ``ros2 bag record``'s), with rosbags, no rclpy.
+
+The reader finds the loop topics of :mod:`suspension_ros.contract` (in a namespace if the bag was
+recorded per corner), decodes each message through the contract's field functions, and joins the
+topics on their header stamps: row k of the result holds what every topic published for the
+step stamped t_k. Rows where a topic has no message are dropped and counted.
+
+Exact-stamp joining fits the lock-step mode (every message of step k carries t_k exactly). In the
+real-time mode each node stamps with its own clock and the stamps of one step differ; such bags
+give "no stamp shared by all topics".
+"""
+
+from __future__ import annotations
+
+import functools
+from array import array
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.rosbag2 import ReaderError
+from rosbags.serde import SerdeError
+from rosbags.typesys import TypesysError
+from rosbags.typesys.store import Typestore
+
+from suspension_ros import contract
+from suspension_ros.bags import typestore as ts
+from suspension_ros.bags.errors import BagError
+from suspension_ros.bags.writer import (
+    CUSTOM_GRAVITY,
+    CUSTOM_SCENARIO_YAML,
+    CUSTOM_SOURCE,
+    CUSTOM_STATIC_TIRE_LOAD,
+    absolute_topic_name,
+)
+from suspension_ros.core.closed_loop import NS_PER_S
+from suspension_ros.core.quarter_car import STANDARD_GRAVITY_M_S2
+from suspension_ros.core.run_record import RunRecord
+
+#: Role -> contract topic. ``topics=`` overrides are keyed by role or by the default relative name.
+ROLES: dict[str, contract.Topic] = {
+    'road': contract.ROAD_PROFILE,
+    'plant_state': contract.PLANT_STATE,
+    'body_imu': contract.BODY_IMU,
+    'command': contract.CONTROLLER_COMMAND,
+    'actuator_state': contract.ACTUATOR_STATE,
+}
+
+#: Record channels each role fills, in the order its extractor returns them.
+ROLE_CHANNELS: dict[str, tuple[str, ...]] = {
+    'road': ('road_height_m', 'road_rate_m_s'),
+    'plant_state': (
+        'sprung_position_m',
+        'sprung_velocity_m_s',
+        'unsprung_position_m',
+        'unsprung_velocity_m_s',
+        'suspension_force_n',
+        'tire_force_n',
+    ),
+    'body_imu': ('imu_specific_force_z',),
+    'command': ('command_n',),
+    'actuator_state': ('actuator_force_n', 'actuator_demand_n'),
+}
+
+# Largest trailing excess a tolerant read accepts, bytes: rclpy aligns an empty trailing float64[]
+# to 8 (4 bytes after its length), and CDR pads a message to 4; anything longer is not padding.
+_MAX_PADDING_BYTES = 7
+
+
+def deserialize_cdr_tolerant(store: Typestore, rawdata: bytes | memoryview, msgtype: str) -> tuple[object, bool]:
+    """Deserialise a CDR message, accepting the trailing padding rclpy adds (DESIGN.md section 6).
+
+    rclpy (Fast CDR) aligns the elements of an empty trailing ``float64[]`` (a JointState with
+    ``effort=[]``) to 8 bytes, so the buffer carries 4 bytes after the last sequence length that
+    rosbags counts as a "CDR message size mismatch". Such a message is read again with the
+    type's generated deserialiser, which returns where it stopped, and accepted if what is left
+    is shorter than one alignment unit. The padding bytes are not checked: rclpy leaves them
+    uninitialised.
+
+    Parameters
+    ----------
+    store : Typestore
+        Typestore that knows ``msgtype``.
+    rawdata : bytes or memoryview
+        Serialised message, 4-byte encapsulation header included.
+    msgtype : str
+        ROS 2 type name.
+
+    Returns
+    -------
+    (message, padded) : tuple of object and bool
+        ``padded`` is True when the message was accepted only by the tolerant path.
+
+    Raises
+    ------
+    rosbags.serde.SerdeError
+        The message is not a valid ``msgtype`` even with padding allowed.
+    """
+    try:
+        return store.deserialize_cdr(rawdata, msgtype), False
+    except SerdeError as exc:
+        if 'size mismatch' not in str(exc):
+            raise
+        msgdef = store.get_msgdef(msgtype)
+        little_endian = bool(rawdata[1])
+        func = msgdef.deserialize_cdr_le if little_endian else msgdef.deserialize_cdr_be
+        message, pos = func(memoryview(rawdata)[4:], 0, msgdef.cls, store)
+        excess = len(rawdata) - 4 - pos
+        if excess > _MAX_PADDING_BYTES:
+            raise SerdeError(
+                f'CDR message size mismatch for {msgtype!r}: {excess} bytes after the message, '
+                f'more than alignment padding ({_MAX_PADDING_BYTES}); is the message type right?'
+            ) from exc
+        return message, True
+
+
+# -- per-role decoding (all field mapping goes through the contract) -----------------------------
+
+
+def _joint_state_fields(msg: Any) -> contract.JointStateFields:
+    return contract.joint_state_fields(msg.name, msg.position, msg.velocity, msg.effort)
+
+
+def _road(msg: Any) -> tuple[float, ...]:
+    sample = contract.road_from_fields(_joint_state_fields(msg))
+    return (sample.height_m, sample.rate_m_s)
+
+
+def _plant_state(msg: Any) -> tuple[float, ...]:
+    state, suspension_force_n, tire_force_n = contract.plant_state_from_fields(_joint_state_fields(msg))
+    return (
+        state.sprung_position_m,
+        state.sprung_velocity_m_s,
+        state.unsprung_position_m,
+        state.unsprung_velocity_m_s,
+        suspension_force_n,
+        tire_force_n,
+    )
+
+
+def _body_imu(msg: Any) -> tuple[float, ...]:
+    return (float(msg.linear_acceleration.z),)
+
+
+def _command(msg: Any) -> tuple[float, ...]:
+    return (contract.command_from_fields(_joint_state_fields(msg)),)
+
+
+def _actuator_state(msg: Any) -> tuple[float, ...]:
+    output = contract.actuator_from_fields(_joint_state_fields(msg))
+    return (output.force_n, output.demand_n)
+
+
+_EXTRACTORS: dict[str, Callable[[Any], tuple[float, ...]]] = {
+    'road': _road,
+    'plant_state': _plant_state,
+    'body_imu': _body_imu,
+    'command': _command,
+    'actuator_state': _actuator_state,
+}
+
+
+class _Columns:
+    """Growing columns of one role: stamps (int64 ns) and one float64 array per channel."""
+
+    def __init__(self, channels: tuple[str, ...]) -> None:
+        self.stamps = array('q')
+        self.values = tuple(array('d') for _ in channels)
+
+    def append(self, stamp_ns: int, values: tuple[float, ...]) -> None:
+        self.stamps.append(stamp_ns)
+        for column, value in zip(self.values, values):
+            column.append(value)
+
+
+# -- topic resolution ----------------------------------------------------------------------------
+
+
+def _normalise_overrides(path: Path, topics: Mapping[str, str] | None) -> dict[str, str]:
+    """Role -> topic name; keys may be roles (``'plant_state'``) or default names (``'plant/state'``)."""
+    by_name = {topic.name: role for role, topic in ROLES.items()}
+    out: dict[str, str] = {}
+    for key, name in (topics or {}).items():
+        role = key if key in ROLES else by_name.get(key)
+        if role is None:
+            raise BagError(
+                f'{path}: unknown topic role {key!r} in the topic overrides; roles: '
+                + ', '.join(f'{r} (default {t.name})' for r, t in ROLES.items())
+            )
+        if not name:
+            raise BagError(f'{path}: empty topic name given for role {role!r}')
+        out[role] = name
+    return out
+
+
+def _namespace_of(topic: str, relative: str) -> str:
+    """``'/front_left'`` for ``('/front_left/plant/state', 'plant/state')``; ``''`` at the root."""
+    return topic[: -len(relative) - 1]
+
+
+def _loop_namespaces(available: Mapping[str, str | None], wanted: Mapping[str, str]) -> set[str]:
+    """Namespaces (``''`` for the root) holding any of the relative ``wanted`` topics."""
+    return {
+        _namespace_of(t, name)
+        for name in wanted.values()
+        if not name.startswith('/')
+        for t in available
+        if t == '/' + name or t.endswith('/' + name)
+    }
+
+
+def _resolve_topics(
+    path: Path,
+    available: Mapping[str, str | None],
+    overrides: dict[str, str],
+    namespace: str | None,
+) -> tuple[dict[str, str], str]:
+    """Role -> topic name in the bag, and the namespace used (``''`` for the root).
+
+    ``available`` maps the bag's topic names to their message types.
+    """
+    wanted = {role: overrides.get(role, topic.name) for role, topic in ROLES.items()}
+    # Which namespaces hold loop topics: a bag recorded per corner has several.
+    candidates = sorted(c or '/' for c in _loop_namespaces(available, wanted))
+    if namespace is not None:
+        ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
+    elif len(candidates) > 1:
+        example = candidates[-1]
+        raise BagError(
+            f'{path}: the loop topics are in several namespaces ({", ".join(candidates)}); pick one '
+            f'with namespace={example!r} (suspension-analyze --namespace {example})'
+        )
+    else:
+        ns = candidates[0].rstrip('/') if candidates else ''
+
+    resolved = {role: absolute_topic_name(name, ns) for role, name in wanted.items()}
+    missing = [role for role, topic in resolved.items() if topic not in available]
+    if missing:
+        found = ', '.join(f'{t} ({available[t]})' for t in sorted(available)) or 'none'
+        names = ', '.join(f'{resolved[r]} ({r}, {ROLES[r].msgtype})' for r in missing)
+        hints = []
+        if namespace is not None and candidates and (ns or '/') not in candidates:
+            hints.append(f'the loop topics are in namespace {", ".join(candidates)}')
+        role = missing[0]
+        hints.append(f"name a topic with --topic {role}=TOPIC (read_run_bag: topics={{'{role}': TOPIC}})")
+        raise BagError(f'{path}: not in the bag: {names}; topics found: {found}; {"; ".join(hints)}')
+    for role, topic in resolved.items():
+        expected = ROLES[role].msgtype
+        if available[topic] != expected:
+            raise BagError(f'{path}: topic {topic} ({role}) has type {available[topic]}, expected {expected}')
+    return resolved, ns
+
+
+# -- metadata ------------------------------------------------------------------------------------
+
+
+def _custom_data(reader: AnyReader) -> dict[str, str]:
+    """custom_data of the bag's metadata.yaml (empty for a bare storage file or a ROS 1 bag)."""
+    out: dict[str, str] = {}
+    for sub in reader.readers:
+        metadata = getattr(getattr(sub, 'storage', None), 'metadata', None)
+        custom = getattr(metadata, 'custom', None)
+        if isinstance(custom, Mapping):
+            out.update({str(k): str(v) for k, v in custom.items()})
+    return out
+
+
+def _float_custom(path: Path, custom: Mapping[str, str], key: str) -> float | None:
+    if key not in custom:
+        return None
+    try:
+        return float(custom[key])
+    except ValueError:
+        raise BagError(f'{path}: custom_data {key} = {custom[key]!r} is not a number') from None
+
+
+# -- the reader ----------------------------------------------------------------------------------
+
+
+def read_run_bag(
+    path: str | Path,
+    *,
+    topics: Mapping[str, str] | None = None,
+    gravity_m_s2: float | None = None,
+    namespace: str | None = None,
+) -> RunRecord:
+    """Read a run from a rosbag2 bag (directory, or a bare ``.mcap``/``.db3`` file).
+
+    Parameters
+    ----------
+    path : str or Path
+        The bag. A recording that crashed before writing metadata.yaml can often still be read
+        by giving its ``.mcap`` file.
+    topics : mapping of str to str, optional
+        Topic name overrides, keyed by role (``road``, ``plant_state``, ``body_imu``,
+        ``command``, ``actuator_state``) or by the default relative name (``'plant/state'``).
+        Absolute names are used as given, relative ones in the namespace.
+    gravity_m_s2 : float, optional
+        Gravity, m/s^2, used to turn the IMU reading into body acceleration when the bag does not
+        record it (``custom_data``); standard gravity 9.80665 otherwise.
+    namespace : str, optional
+        Namespace of the corner to read (``'front_left'``; ``'/'`` for the root). By default the
+        topics are found by suffix, which needs the bag to hold one namespace.
+
+    Returns
+    -------
+    RunRecord
+        One row per stamp that every topic carries, in stamp order; ``time_s`` = stamp / 1e9.
+        ``label`` is the bag path; ``extra`` holds ``dropped_rows`` (stamps some topic lacks),
+        ``namespace``, the topic of each role (``topic.<role>``), ``gravity_source`` and, if
+        any, ``duplicate_stamps``, ``padded_messages``, ``source`` and ``scenario_yaml``.
+
+    Raises
+    ------
+    BagError
+        Missing or unreadable bag, a topic missing or of the wrong type, several namespaces and
+        none chosen, a message that cannot be decoded, or no stamp shared by all topics.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise BagError(f'{path}: no such bag (file or directory)')
+    if path.is_dir() and not (path / 'metadata.yaml').exists():
+        storage_files = sorted(p.name for p in path.iterdir() if p.suffix in ('.mcap', '.db3'))
+        hint = (
+            f' (a recording that did not close cleanly has none; if {path / storage_files[0]} is complete, '
+            'pass that file instead)'
+            if storage_files
+            else ''
+        )
+        raise BagError(f'{path}: not a rosbag2 bag (no metadata.yaml in the directory){hint}')
+    overrides = _normalise_overrides(path, topics)
+    store = ts.typestore()
+    try:
+        reader = AnyReader([path], default_typestore=store)
+        reader.open()
+    except (AnyReaderError, ReaderError, TypesysError, OSError) as exc:
+        detail = str(exc.args[0]) if exc.args else type(exc).__name__
+        raise BagError(f'{path}: not a readable rosbag2 bag: {detail}') from None
+    try:
+        if not reader.is2:
+            raise BagError(f'{path}: a ROS 1 bag; only rosbag2 bags (MCAP or sqlite3) are read')
+        return _read(path, reader, overrides, gravity_m_s2, namespace)
+    finally:
+        reader.close()
+
+
+def _read(
+    path: Path,
+    reader: AnyReader,
+    overrides: dict[str, str],
+    gravity_m_s2: float | None,
+    namespace: str | None,
+) -> RunRecord:
+    available = {name: info.msgtype for name, info in reader.topics.items()}
+    resolved, ns = _resolve_topics(path, available, overrides, namespace)
+    role_of = {topic: role for role, topic in resolved.items()}
+    connections = [c for c in reader.connections if c.topic in role_of]
+
+    custom = _custom_data(reader)
+    bag_gravity = _float_custom(path, custom, CUSTOM_GRAVITY)
+    if bag_gravity is not None:
+        gravity, gravity_source = bag_gravity, 'bag'
+    elif gravity_m_s2 is not None:
+        gravity, gravity_source = float(gravity_m_s2), 'argument'
+    else:
+        gravity, gravity_source = STANDARD_GRAVITY_M_S2, 'standard'
+
+    columns = {role: _Columns(ROLE_CHANNELS[role]) for role in ROLES}
+    # Deserialise with the bag's own definitions (AnyReader builds them from the bag, or from our
+    # typestore for a bag that embeds none).
+    deserialize = functools.partial(deserialize_cdr_tolerant, reader.typestore)
+    padded = 0
+    for connection, logtime_ns, rawdata in reader.messages(connections=connections):
+        role = role_of[connection.topic]
+        try:
+            message, was_padded = deserialize(rawdata, connection.msgtype)
+        except SerdeError as exc:
+            raise BagError(
+                f'{path}: topic {connection.topic}: message logged at {logtime_ns} ns cannot be '
+                f'decoded as {connection.msgtype}: {exc}'
+            ) from None
+        padded += was_padded
+        stamp = message.header.stamp  # type: ignore[attr-defined]
+        stamp_ns = int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+        try:
+            values = _EXTRACTORS[role](message)
+        except (KeyError, IndexError) as exc:
+            # KeyError: an entry name is missing; IndexError: arrays shorter than the names.
+            detail = exc.args[0] if isinstance(exc, KeyError) else 'arrays shorter than the name list'
+            raise BagError(
+                f'{path}: topic {connection.topic}: message stamped {stamp_ns} ns does not follow the '
+                f'contract of {ROLES[role].name}: {detail}'
+            ) from None
+        columns[role].append(stamp_ns, values)
+
+    record, dropped, duplicates = _join(path, columns, resolved)
+    # The contract defines the reading as a + g; remove the offset it adds for zero acceleration
+    # so the gravity convention stays in one place.
+    imu = record.body_acceleration_m_s2
+    record.body_acceleration_m_s2 = contract.body_acceleration_from_imu_z(imu, gravity)
+    record.static_tire_load_n = _float_custom(path, custom, CUSTOM_STATIC_TIRE_LOAD)
+    record.label = str(path)
+    record.extra['dropped_rows'] = str(dropped)
+    record.extra['namespace'] = ns or '/'
+    record.extra['gravity_m_s2'] = repr(gravity)
+    record.extra['gravity_source'] = gravity_source
+    record.extra.update({f'topic.{role}': topic for role, topic in resolved.items()})
+    if duplicates:
+        record.extra['duplicate_stamps'] = str(duplicates)
+    if padded:
+        record.extra['padded_messages'] = str(padded)
+    if CUSTOM_SOURCE in custom:
+        record.extra['source'] = custom[CUSTOM_SOURCE]
+    if CUSTOM_SCENARIO_YAML in custom:
+        record.extra['scenario_yaml'] = custom[CUSTOM_SCENARIO_YAML]
+    return record
+
+
+def _join(path: Path, columns: dict[str, _Columns], resolved: dict[str, str]) -> tuple[RunRecord, int, int]:
+    """Inner join of the roles on stamp: (record, rows dropped, duplicate stamps ignored).
+
+    A stamp that a topic carries twice (a republished message) keeps its first message.
+    """
+    unique: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    duplicates = 0
+    for role, col in columns.items():
+        stamps = np.frombuffer(col.stamps, dtype=np.int64) if len(col.stamps) else np.zeros(0, np.int64)
+        if stamps.size == 0:
+            raise BagError(f'{path}: topic {resolved[role]} ({role}) has no messages')
+        # np.unique sorts and, with return_index, gives the first occurrence of each stamp.
+        u, first = np.unique(stamps, return_index=True)
+        duplicates += stamps.size - u.size
+        unique[role] = (u, first)
+    common = functools.reduce(np.intersect1d, (u for u, _ in unique.values()))
+    every = functools.reduce(np.union1d, (u for u, _ in unique.values()))
+    if common.size == 0:
+        raise BagError(
+            f'{path}: no stamp is shared by all loop topics ({", ".join(resolved.values())}); rows are '
+            'joined on exact header stamps as the lock-step mode writes them'
+        )
+    record = RunRecord.empty(int(common.size))
+    record.time_s = common / NS_PER_S
+    for role, (u, first) in unique.items():
+        rows = first[np.searchsorted(u, common)]
+        for channel, values in zip(ROLE_CHANNELS[role], columns[role].values):
+            target = 'body_acceleration_m_s2' if channel == 'imu_specific_force_z' else channel
+            setattr(record, target, np.frombuffer(values, dtype=np.float64)[rows].copy())
+    return record, int(every.size - common.size), int(duplicates)

@@ -1,0 +1,474 @@
+"""Writing runs to rosbag2 bags (MCAP by default, sqlite3 on request), with rosbags, no rclpy.
+
+A run bag holds the topics of :data:`suspension_ros.contract.LOOP_TOPICS`, one message per loop
+step and topic, each stamped with the step time t_k = k * dt in integer nanoseconds; the bag log
+time of a message equals its header stamp, so writing the same run twice gives the same bytes.
+Every connection embeds its message definition and RIHS01 type hash, as ``ros2 bag record``
+does, so ``ros2 bag play``, Foxglove and any rosbags reader can decode the bag without our code.
+
+The node-graph recorder writes raw CDR it receives; it uses :func:`open_bag_writer` and
+:func:`add_loop_connections` for the same bag layout without a deserialise/serialise round trip.
+"""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from types import TracebackType
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from rosbags.interfaces import Connection, Qos
+from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
+
+from suspension_ros import contract
+from suspension_ros.bags import typestore as ts
+from suspension_ros.bags.errors import BagError
+from suspension_ros.core.closed_loop import NS_PER_S
+from suspension_ros.core.ideal_actuator import ActuatorOutput
+from suspension_ros.core.quarter_car import PlantOutputs, PlantState
+from suspension_ros.core.road import RoadSample
+from suspension_ros.core.run_record import RunRecord
+
+if TYPE_CHECKING:
+    from suspension_ros.core.closed_loop import StepResult
+
+#: rosbag2 metadata version written (9: Jazzy and later, read by rosbags >= 0.10).
+BAG_VERSION = 9
+
+#: Storage name (as ``ros2 bag record -s`` spells it) -> rosbags plugin.
+STORAGES: dict[str, StoragePlugin] = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+
+# Keys of the bag's custom_data (metadata.yaml); values are strings, floats as repr (exact).
+CUSTOM_GRAVITY = 'suspension_ros.gravity_m_s2'
+CUSTOM_STATIC_TIRE_LOAD = 'suspension_ros.static_tire_load_n'
+CUSTOM_SCENARIO_YAML = 'suspension_ros.scenario_yaml'
+CUSTOM_SOURCE = 'suspension_ros.source'
+
+
+def absolute_topic_name(name: str, namespace: str = '') -> str:
+    """Resolve a topic name against a namespace as ROS 2 does for ``__ns:=``.
+
+    Parameters
+    ----------
+    name : str
+        Relative (``'plant/state'``) or absolute (``'/clock'``) topic name.
+    namespace : str
+        ``''``, ``'/'``, ``'front_left'`` or ``'/front_left'`` (leading/trailing slashes optional).
+
+    Returns
+    -------
+    str
+        ``'/front_left/plant/state'``; absolute names are returned unchanged.
+    """
+    if name.startswith('/'):
+        return name
+    ns = namespace.strip('/')
+    return f'/{ns}/{name}' if ns else f'/{name}'
+
+
+def open_bag_writer(
+    path: str | Path, *, storage: str = 'mcap', custom_data: Mapping[str, str] | None = None
+) -> Writer:
+    """Create and open a rosbag2 writer (metadata version 9).
+
+    Parameters
+    ----------
+    path : str or Path
+        Bag directory to create; must not exist.
+    storage : str
+        ``'mcap'`` (default) or ``'sqlite3'``.
+    custom_data : mapping of str to str, optional
+        Written to ``custom_data`` of metadata.yaml when the writer is closed.
+
+    Returns
+    -------
+    rosbags.rosbag2.Writer
+        Open; the caller closes it (``close()`` writes the index and metadata.yaml).
+
+    Raises
+    ------
+    BagError
+        Unknown storage, the path exists already, or it cannot be created.
+    """
+    path = Path(path)
+    if storage not in STORAGES:
+        raise BagError(f'{path}: unknown bag storage {storage!r}; use one of {", ".join(STORAGES)}')
+    if path.exists():
+        raise BagError(f'{path}: exists already; bags are never overwritten, choose a new path or delete it')
+    try:
+        writer = Writer(path, version=BAG_VERSION, storage_plugin=STORAGES[storage])
+        for key, value in (custom_data or {}).items():
+            writer.set_custom_data(key, value)
+        writer.open()
+    except WriterError as exc:
+        raise BagError(f'{path}: cannot create bag: {exc}') from exc
+    except OSError as exc:
+        raise BagError(f'{path}: cannot create bag: {exc.strerror or exc}') from exc
+    return writer
+
+
+def add_topic_connection(
+    writer: Writer, topic: str, msgtype: str, *, offered_qos_profiles: Sequence[Qos] = ()
+) -> Connection:
+    """Add a CDR connection with the message definition and type hash of our typestore embedded.
+
+    Parameters
+    ----------
+    writer : rosbags.rosbag2.Writer
+        An open writer.
+    topic : str
+        Absolute topic name.
+    msgtype : str
+        ROS 2 type name, e.g. ``'sensor_msgs/msg/JointState'``.
+    offered_qos_profiles : sequence of rosbags.interfaces.Qos
+        What the publisher offered, for ``ros2 bag play`` to match; empty: player defaults.
+    """
+    msgdef, rihs01 = ts.message_definition(msgtype)
+    return writer.add_connection(
+        topic, msgtype, msgdef=msgdef, rihs01=rihs01, offered_qos_profiles=offered_qos_profiles
+    )
+
+
+def add_loop_connections(
+    writer: Writer,
+    namespace: str = '',
+    *,
+    clock: bool = False,
+    offered_qos_profiles: Sequence[Qos] = (),
+) -> dict[contract.Topic, Connection]:
+    """Add one connection per topic of the loop (and ``/clock`` if asked), names resolved in ``namespace``.
+
+    Returns
+    -------
+    dict of contract.Topic to Connection
+        Keyed by the contract topic, so callers write without building names again.
+    """
+    topics = contract.LOOP_TOPICS + ((contract.CLOCK,) if clock else ())
+    return {
+        topic: add_topic_connection(
+            writer,
+            absolute_topic_name(topic.name, namespace),
+            topic.msgtype,
+            offered_qos_profiles=offered_qos_profiles,
+        )
+        for topic in topics
+    }
+
+
+def _stamp(stamp_ns: int) -> Any:
+    """builtin_interfaces/Time of an integer ns stamp (floor division keeps nanosec in [0, 1e9))."""
+    sec, nanosec = divmod(stamp_ns, NS_PER_S)
+    return ts.message_class(ts.TIME)(sec=sec, nanosec=nanosec)
+
+
+class RunBagWriter:
+    """Writes a run step by step: open, :meth:`add_row` per loop step, close (or ``with``).
+
+    Parameters
+    ----------
+    path : str or Path
+        Bag directory to create; must not exist.
+    gravity_m_s2 : float
+        Gravity of the run, m/s^2; the IMU reads body acceleration plus this, and the reader needs
+        it to take it off again (stored in custom_data).
+    static_tire_load_n : float, optional
+        Static tire load W of the run, N (stored in custom_data when given).
+    scenario_yaml : str, optional
+        Text of the scenario file the run came from (stored in custom_data when given).
+    source : str, optional
+        Where the run came from (scenario path), stored in custom_data when given.
+    namespace : str
+        Namespace of the corner (``'front_left'``); topic names are ``/<ns>/<topic>``.
+    storage : str
+        ``'mcap'`` (default) or ``'sqlite3'``.
+    imu_frame_id : str
+        frame_id of the IMU messages.
+
+    Notes
+    -----
+    Leaving the ``with`` block through an exception (Ctrl-C included) still closes the bag, so
+    the rows written so far stay readable: the rosbags writer is not crash-safe, closing is what
+    writes the MCAP footer and metadata.yaml (DESIGN.md section 6).
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        gravity_m_s2: float,
+        static_tire_load_n: float | None = None,
+        scenario_yaml: str | None = None,
+        source: str | None = None,
+        namespace: str = '',
+        storage: str = 'mcap',
+        imu_frame_id: str = contract.IMU_FRAME_ID,
+    ) -> None:
+        self.path = Path(path)
+        self.gravity_m_s2 = float(gravity_m_s2)
+        self.namespace = namespace
+        self.storage = storage
+        self.imu_frame_id = imu_frame_id
+        self.rows = 0
+        self.custom_data: dict[str, str] = {CUSTOM_GRAVITY: repr(self.gravity_m_s2)}
+        if static_tire_load_n is not None:
+            self.custom_data[CUSTOM_STATIC_TIRE_LOAD] = repr(float(static_tire_load_n))
+        if scenario_yaml is not None:
+            self.custom_data[CUSTOM_SCENARIO_YAML] = scenario_yaml
+        if source is not None:
+            self.custom_data[CUSTOM_SOURCE] = source
+        self._writer: Writer | None = None
+        self._connections: dict[contract.Topic, Connection] = {}
+        self._last_stamp_ns: int | None = None
+        store = ts.typestore()
+        self._serialize = store.serialize_cdr
+        self._joint_state = ts.message_class(ts.JOINT_STATE)
+        self._imu = ts.message_class(ts.IMU)
+        self._header = ts.message_class(ts.HEADER)
+        self._vector3 = ts.message_class(ts.VECTOR3)
+        # Constant parts of every Imu message (sensor_msgs/Imu comments): no orientation estimate
+        # (orientation_covariance[0] = -1), no angular velocity (angular_velocity_covariance[0]
+        # = -1), acceleration covariance unknown (all 0). Orientation is the identity quaternion
+        # so that a consumer ignoring the covariance flag still sees a valid rotation.
+        self._orientation = ts.message_class(ts.QUATERNION)(x=0.0, y=0.0, z=0.0, w=1.0)
+        self._not_provided = np.array([-1.0] + [0.0] * 8)
+        self._unknown = np.zeros(9)
+        self._zero_vector = self._vector3(x=0.0, y=0.0, z=0.0)
+
+    # -- lifecycle -------------------------------------------------------------------------------
+
+    def open(self) -> None:
+        """Create the bag and its connections.
+
+        Raises
+        ------
+        BagError
+            The path exists already or cannot be created, or the storage is unknown.
+        """
+        if self._writer is not None:
+            raise BagError(f'{self.path}: bag writer is already open')
+        self._writer = open_bag_writer(self.path, storage=self.storage, custom_data=self.custom_data)
+        try:
+            self._connections = add_loop_connections(self._writer, self.namespace)
+        except BaseException:
+            self._writer.abort()
+            self._writer = None
+            raise
+
+    def close(self) -> None:
+        """Write the index and metadata.yaml; idempotent."""
+        writer, self._writer = self._writer, None
+        if writer is None:
+            return
+        try:
+            writer.close()
+        except BaseException:
+            writer.abort()
+            raise
+
+    def __enter__(self) -> RunBagWriter:
+        self.open()
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc_val: BaseException | None,
+        exc_tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    # -- rows ------------------------------------------------------------------------------------
+
+    def _write(self, topic: contract.Topic, stamp_ns: int, message: object) -> None:
+        assert self._writer is not None
+        self._writer.write(self._connections[topic], stamp_ns, self._serialize(message, topic.msgtype))
+
+    def _joint_state_message(self, header: Any, f: contract.JointStateFields) -> Any:
+        return self._joint_state(
+            header=header,
+            name=list(f.name),
+            position=np.array(f.position, dtype=np.float64),
+            velocity=np.array(f.velocity, dtype=np.float64),
+            effort=np.array(f.effort, dtype=np.float64),
+        )
+
+    def add_row(
+        self,
+        stamp_ns: int,
+        *,
+        road: RoadSample,
+        state: PlantState,
+        outputs: PlantOutputs,
+        command_n: float,
+        actuator: ActuatorOutput,
+    ) -> None:
+        """Write the messages of one loop step, all stamped (and logged at) ``stamp_ns``.
+
+        Parameters
+        ----------
+        stamp_ns : int
+            Step time t_k, integer ns; must increase strictly from row to row.
+        road : RoadSample
+            Road sample at t_k.
+        state, outputs : PlantState, PlantOutputs
+            Plant state and outputs at t_k (the IMU carries ``outputs.body_acceleration_m_s2``
+            plus gravity).
+        command_n : float
+            Controller demand of step k, N.
+        actuator : ActuatorOutput
+            Actuator force and demand of step k, N.
+
+        Raises
+        ------
+        BagError
+            The writer is not open, or the stamp does not increase.
+        """
+        if self._writer is None:
+            raise BagError(f'{self.path}: bag writer is not open (use open() or a with block)')
+        stamp_ns = int(stamp_ns)
+        if self._last_stamp_ns is not None and stamp_ns <= self._last_stamp_ns:
+            raise BagError(
+                f'{self.path}: row {self.rows} stamp {stamp_ns} ns does not follow the previous '
+                f'stamp {self._last_stamp_ns} ns; stamps must increase strictly (one row per step)'
+            )
+        self._last_stamp_ns = stamp_ns
+        stamp = _stamp(stamp_ns)
+        # One header per topic: messages are separate objects even if a consumer mutates one.
+        header = self._header
+        self._write(
+            contract.ROAD_PROFILE,
+            stamp_ns,
+            self._joint_state_message(header(stamp=stamp, frame_id=''), contract.road_fields(road)),
+        )
+        self._write(
+            contract.PLANT_STATE,
+            stamp_ns,
+            self._joint_state_message(header(stamp=stamp, frame_id=''), contract.plant_state_fields(state, outputs)),
+        )
+        imu = self._imu(
+            header=header(stamp=stamp, frame_id=self.imu_frame_id),
+            orientation=self._orientation,
+            orientation_covariance=self._not_provided,
+            angular_velocity=self._zero_vector,
+            angular_velocity_covariance=self._not_provided,
+            # A quarter car moves only vertically: no lateral or longitudinal specific force.
+            linear_acceleration=self._vector3(
+                x=0.0, y=0.0, z=contract.imu_specific_force_z(outputs.body_acceleration_m_s2, self.gravity_m_s2)
+            ),
+            linear_acceleration_covariance=self._unknown,
+        )
+        self._write(contract.BODY_IMU, stamp_ns, imu)
+        self._write(
+            contract.CONTROLLER_COMMAND,
+            stamp_ns,
+            self._joint_state_message(header(stamp=stamp, frame_id=''), contract.command_fields(command_n)),
+        )
+        self._write(
+            contract.ACTUATOR_STATE,
+            stamp_ns,
+            self._joint_state_message(header(stamp=stamp, frame_id=''), contract.actuator_fields(actuator)),
+        )
+        self.rows += 1
+
+    def add_step(self, step: StepResult) -> None:
+        """Write one :class:`~suspension_ros.core.closed_loop.StepResult` (for streaming a simulation)."""
+        self.add_row(
+            step.stamp_ns,
+            road=step.road,
+            state=step.state,
+            outputs=step.outputs,
+            command_n=step.command_n,
+            actuator=step.actuator,
+        )
+
+
+def record_stamps_ns(record: RunRecord) -> np.ndarray:
+    """The integer ns stamps of a record's rows, ``round(time_s * 1e9)``, shape (N,), int64.
+
+    Rounding recovers k * dt exactly from ``time_s = k * dt_ns / 1e9`` (float64 holds such times
+    to far better than 0.5 ns for runs shorter than about 10^6 s).
+    """
+    return np.rint(np.asarray(record.time_s, dtype=np.float64) * NS_PER_S).astype(np.int64)
+
+
+def write_run_bag(
+    path: str | Path,
+    record: RunRecord,
+    *,
+    gravity_m_s2: float,
+    scenario_yaml: str | None = None,
+    namespace: str = '',
+    storage: str = 'mcap',
+) -> Path:
+    """Write a whole run to a new bag.
+
+    Parameters
+    ----------
+    path : str or Path
+        Bag directory to create; must not exist.
+    record : RunRecord
+        The run, N rows; row k becomes one message per loop topic stamped ``round(time_s[k] * 1e9)``
+        ns (k * dt exactly for a record of :func:`~suspension_ros.core.closed_loop.simulate`).
+    gravity_m_s2 : float
+        Gravity of the run, m/s^2 (``scenario.plant.gravity_m_s2``).
+    scenario_yaml : str, optional
+        Text of the scenario file, kept in the bag's custom_data.
+    namespace : str
+        Namespace of the topics (``'front_left'`` gives ``/front_left/plant/state``).
+    storage : str
+        ``'mcap'`` (default) or ``'sqlite3'``.
+
+    Returns
+    -------
+    Path
+        The bag directory.
+
+    Raises
+    ------
+    BagError
+        The path exists, the storage is unknown, or the record's times do not increase strictly.
+        A bag left half-written by an error is removed (the record is still in memory).
+    """
+    path = Path(path)
+    stamps = record_stamps_ns(record)
+    writer = RunBagWriter(
+        path,
+        gravity_m_s2=gravity_m_s2,
+        static_tire_load_n=record.static_tire_load_n,
+        scenario_yaml=scenario_yaml,
+        source=record.label or None,
+        namespace=namespace,
+        storage=storage,
+    )
+    writer.open()
+    try:
+        # Plain Python floats: numpy scalars would serialise the same but cost more per field.
+        cols = {name: array.tolist() for name, array in record.channels().items()}
+        for k, stamp_ns in enumerate(stamps.tolist()):
+            writer.add_row(
+                stamp_ns,
+                road=RoadSample(cols['road_height_m'][k], cols['road_rate_m_s'][k]),
+                state=PlantState(
+                    cols['sprung_position_m'][k],
+                    cols['sprung_velocity_m_s'][k],
+                    cols['unsprung_position_m'][k],
+                    cols['unsprung_velocity_m_s'][k],
+                ),
+                # The wheel acceleration is in no message, and a record does not keep it.
+                outputs=PlantOutputs(
+                    cols['suspension_force_n'][k],
+                    cols['tire_force_n'][k],
+                    cols['body_acceleration_m_s2'][k],
+                    float('nan'),
+                ),
+                command_n=cols['command_n'][k],
+                actuator=ActuatorOutput(cols['actuator_force_n'][k], cols['actuator_demand_n'][k]),
+            )
+    except BaseException:
+        writer.close()
+        shutil.rmtree(path, ignore_errors=True)
+        raise
+    writer.close()
+    return path

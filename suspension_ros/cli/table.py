@@ -1,0 +1,148 @@
+"""Plain-text tables of run metrics, shared by ``suspension-analyze`` and ``suspension-sim``.
+
+One column per run, one row per metric (name and unit taken from the metric's key, e.g.
+``rms_body_acceleration_m_s2`` -> ``rms body acceleration [m/s^2]``) and, when improvements are
+given, a second block with the improvement of each run over the baseline in %.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping
+from pathlib import PurePath
+
+#: Metric key suffix -> unit, longest first so that ``_m_s2`` wins over ``_m_s`` and ``_s``.
+UNIT_SUFFIXES: tuple[tuple[str, str], ...] = (
+    ('_n_s_per_m', 'N*s/m'),
+    ('_n_per_m', 'N/m'),
+    ('_percent', '%'),
+    ('_m_s2', 'm/s^2'),
+    ('_m_s', 'm/s'),
+    ('_hz', 'Hz'),
+    ('_kg', 'kg'),
+    ('_pa', 'Pa'),
+    ('_n', 'N'),
+    ('_m', 'm'),
+    ('_s', 's'),
+)
+
+#: Footer stating the sign convention of the improvement block (metrics.improvements).
+SIGN_CONVENTION = (
+    'improvement % = (baseline - run) / |baseline| * 100, sign turned where higher is better '
+    '(min tire load): positive = better than the baseline'
+)
+
+_MISSING = '-'
+
+
+def metric_label(key: str) -> str:
+    """Human-readable row label of a metric key: words and unit, ``[-]`` when dimensionless."""
+    for suffix, unit in UNIT_SUFFIXES:
+        if key.endswith(suffix) and len(key) > len(suffix):
+            return f'{key[: -len(suffix)].replace("_", " ")} [{unit}]'
+    return f'{key.replace("_", " ")} [-]'
+
+
+def metric_name(key: str) -> str:
+    """The words of a metric key without its unit (``rms body acceleration``)."""
+    return metric_label(key).rsplit(' [', 1)[0]
+
+
+def format_value(value: float | None) -> str:
+    """A metric value to 4 significant digits (``n/a`` for NaN, ``-`` when absent)."""
+    if value is None:
+        return _MISSING
+    if math.isnan(value):
+        return 'n/a'
+    return f'{value:.4g}'
+
+
+def format_percent(value: float | None) -> str:
+    """An improvement in % with sign and one decimal (``+23.4``)."""
+    if value is None:
+        return _MISSING
+    if math.isnan(value):
+        return 'n/a'
+    return f'{value:+.1f}'
+
+
+def column_labels(labels: Iterable[str]) -> list[str]:
+    """Short column headings: path-like labels become their shortest unique trailing part.
+
+    ``/tmp/x/passive`` and ``/tmp/x/skyhook`` become ``passive`` and ``skyhook``; ``out/a/bag``
+    and ``out/b/bag`` keep as much of their tail as tells them apart (``a/bag``, ``b/bag``).
+    Labels that are not paths (no ``/``) are kept as they are.
+    """
+    labels = list(labels)
+    parts = [PurePath(label).parts if '/' in label else (label,) for label in labels]
+    depth = [1] * len(labels)
+    for _ in range(max((len(p) for p in parts), default=1)):
+        tails = [str(PurePath(*p[-d:])) for p, d in zip(parts, depth)]
+        clashes = {t for t in tails if tails.count(t) > 1}
+        if not clashes:
+            return tails
+        depth = [d + 1 if t in clashes and d < len(p) else d for p, d, t in zip(parts, depth, tails)]
+    return labels
+
+
+def format_metrics_table(
+    runs: Mapping[str, Mapping[str, float]],
+    improvements: Mapping[str, Mapping[str, float]] | None,
+    *,
+    baseline: str | None = None,
+) -> str:
+    """Format metrics of several runs as a text table, one column per run.
+
+    Parameters
+    ----------
+    runs : mapping of str to (mapping of str to float)
+        Column label (a bag path, a scenario name, anything) -> metric key -> value. Rows are the
+        union of the metric keys in first-seen order; a run without a metric shows ``-``.
+    improvements : mapping of str to (mapping of str to float), optional
+        Column label -> metric key -> improvement in % over the baseline (positive = better).
+        Columns without an entry (the baseline) show ``-``. None: no improvement block.
+    baseline : str, optional
+        Label of the baseline column, marked ``(baseline)`` in the heading.
+
+    Returns
+    -------
+    str
+        The table, lines joined by newlines, no trailing newline; with improvements, a footer
+        line states the sign convention.
+    """
+    labels = list(runs)
+    headings = column_labels(labels)
+    headings = [f'{h} (baseline)' if label == baseline else h for h, label in zip(headings, labels)]
+    keys: list[str] = []
+    for metrics in runs.values():
+        keys.extend(k for k in metrics if k not in keys)
+
+    body: list[tuple[str, list[str]]] = [
+        (metric_label(key), [format_value(runs[label].get(key)) for label in labels]) for key in keys
+    ]
+    if improvements is not None:
+        improved = [k for k in keys if any(k in improvements.get(label, {}) for label in labels)]
+        body.append(('', [''] * len(labels)))
+        body.append(('improvement over baseline [%]', [''] * len(labels)))
+        body.extend(
+            (
+                f'  {metric_name(key)}',
+                [format_percent(improvements.get(label, {}).get(key)) for label in labels],
+            )
+            for key in improved
+        )
+
+    first = max([len('metric')] + [len(name) for name, _ in body])
+    widths = [max([len(h)] + [len(cells[i]) for _, cells in body]) for i, h in enumerate(headings)]
+    lines = [
+        '  '.join(['metric'.ljust(first)] + [h.rjust(w) for h, w in zip(headings, widths)]).rstrip(),
+        '  '.join(['-' * first] + ['-' * w for w in widths]),
+    ]
+    lines.extend(
+        '  '.join([name.ljust(first)] + [c.rjust(w) for c, w in zip(cells, widths)]).rstrip()
+        for name, cells in body
+    )
+    if improvements is not None:
+        lines.append('')
+        lines.append(SIGN_CONVENTION)
+    return '\n'.join(lines)
