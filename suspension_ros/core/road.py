@@ -16,6 +16,7 @@ from suspension_ros.core.errors import ParameterError
 from suspension_ros.core.parameters import param
 
 PROFILES = ('flat', 'step', 'cosine_bump', 'sine')
+_HALF_NS = 0.5e-9
 
 
 @dataclass(frozen=True)
@@ -69,7 +70,9 @@ class StepRoad:
         tau = time_s - self.start_time_s
         if tau < 0.0:
             return RoadSample(0.0, 0.0)
-        if tau >= self.rise_time_s:
+        # Loop times are whole nanoseconds but t - t0 in floats can fall a hair short of the rise
+        # time at the step where the ramp ends; half a nanosecond of slack reports the flat top there.
+        if tau >= self.rise_time_s - _HALF_NS:
             return RoadSample(self.height_m, 0.0)
         rate = self.height_m / self.rise_time_s
         return RoadSample(rate * tau, rate)

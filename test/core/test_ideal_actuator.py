@@ -1,0 +1,89 @@
+"""Ideal actuator: first-order lag tau F' + F = u, with force saturation and a rate limit.
+
+Reference: for a demand u held from F(0) = 0 the lag's exact solution is F(t) = u (1 - exp(-t/tau))
+(linear first-order ODE, constant input). The actuator integrates the lag exactly per step, so it
+must hit that curve at every sample, for any step sizes, as long as the rate limit does not bind.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from suspension_ros.core.ideal_actuator import ActuatorParams, IdealActuator
+
+NO_RATE_LIMIT = 1e12  # N/s, the schema's maximum: never binds for the forces below
+
+
+def drive(act: IdealActuator, dts: list[float], demand: float) -> np.ndarray:
+    """Step ``act`` with a held demand; forces at the end of each step."""
+    return np.array([act.step(dt, demand).force_n for dt in dts])
+
+
+@pytest.mark.parametrize('tau', [0.005, 0.02])
+def test_lag_step_response_is_exact_exponential(tau: float) -> None:
+    act = IdealActuator(ActuatorParams(time_constant_s=tau, max_force_n=5000.0, max_force_rate_n_per_s=NO_RATE_LIMIT))
+    dt, demand = 0.001, 1000.0
+    forces = drive(act, [dt] * 100, demand)
+    t = dt * np.arange(1, 101)
+    np.testing.assert_allclose(forces, demand * (1.0 - np.exp(-t / tau)), rtol=1e-12, atol=1e-9)
+    # After one time constant: 63.2 % of the demand (1 - 1/e).
+    k_tau = int(round(tau / dt)) - 1
+    assert forces[k_tau] == pytest.approx(demand * (1.0 - math.exp(-1.0)), rel=1e-12)
+
+
+def test_lag_is_exact_for_uneven_steps() -> None:
+    """The result depends on elapsed time only, not on how it is cut into steps."""
+    tau, demand = 0.01, -700.0
+    dts = [0.0003, 0.0021, 0.001, 0.00007, 0.004, 0.0125]
+    act = IdealActuator(ActuatorParams(time_constant_s=tau, max_force_rate_n_per_s=NO_RATE_LIMIT))
+    forces = drive(act, dts, demand)
+    t = np.cumsum(dts)
+    np.testing.assert_allclose(forces, demand * (1.0 - np.exp(-t / tau)), rtol=1e-12, atol=1e-9)
+
+
+def test_saturation_clips_demand_and_force() -> None:
+    fmax = 2000.0
+    act = IdealActuator(ActuatorParams(time_constant_s=0.005, max_force_n=fmax, max_force_rate_n_per_s=NO_RATE_LIMIT))
+    out = [act.step(0.001, 1.0e5) for _ in range(200)]
+    assert all(o.demand_n == fmax for o in out)  # the reported demand is the saturated one
+    forces = np.array([o.force_n for o in out])
+    assert np.all(forces <= fmax)
+    assert forces[-1] == pytest.approx(fmax, rel=1e-12)  # 40 tau later: there, to round-off
+    # The lag runs towards the *saturated* demand: F = F_max (1 - exp(-t / tau)).
+    t = 0.001 * np.arange(1, 201)
+    np.testing.assert_allclose(forces, fmax * (1.0 - np.exp(-t / 0.005)), rtol=1e-12, atol=1e-9)
+    neg = [act.step(0.001, -1.0e5) for _ in range(300)]
+    assert min(o.force_n for o in neg) >= -fmax and neg[-1].force_n == pytest.approx(-fmax, rel=1e-9)
+    assert all(o.demand_n == -fmax for o in neg)
+
+
+@pytest.mark.parametrize('tau', [0.0, 0.005])
+def test_rate_limit_bounds_change_per_step(tau: float) -> None:
+    rate, dt = 1.0e5, 0.001  # 100 N per step at most
+    act = IdealActuator(ActuatorParams(time_constant_s=tau, max_force_n=5000.0, max_force_rate_n_per_s=rate))
+    demands = [3000.0] * 40 + [-3000.0] * 80 + [0.0] * 40
+    forces = np.array([0.0] + [act.step(dt, u).force_n for u in demands])
+    steps = np.diff(forces)
+    assert np.all(np.abs(steps) <= rate * dt * (1 + 1e-12))
+    # It binds: the first step moves the full R dt (the unlimited lag would move 3000 (1 - e^-0.2)
+    # = 544 N, or 3000 N with tau = 0).
+    assert steps[0] == pytest.approx(rate * dt, rel=1e-12)
+    if tau == 0.0:
+        # No lag: a pure ramp at R until the demand is reached, 100, 200, ..., 3000 N.
+        np.testing.assert_allclose(forces[1:31], 100.0 * np.arange(1, 31), rtol=1e-12)
+        assert np.all(forces[31:41] == 3000.0)
+
+
+def test_zero_time_constant_passes_saturated_demand_through() -> None:
+    act = IdealActuator(ActuatorParams(time_constant_s=0.0, max_force_n=1500.0, max_force_rate_n_per_s=NO_RATE_LIMIT))
+    for u in (200.0, -1234.5, 0.0, 9000.0, -9000.0, 1499.0):
+        out = act.step(0.001, u)
+        expected = min(max(u, -1500.0), 1500.0)
+        assert out.force_n == expected and out.demand_n == expected
+
+
+def test_actuator_starts_at_zero_force() -> None:
+    assert IdealActuator(ActuatorParams()).force_n == 0.0

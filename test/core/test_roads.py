@@ -1,0 +1,153 @@
+"""Road profiles: heights against their closed forms, rates against numerical derivatives."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from suspension_ros.core.road import CosineBump, FlatRoad, RoadParams, SineRoad, StepRoad, make_road
+
+H_FD = 1e-6  # central-difference step, s: truncation ~ h^2 z''' / 6, round-off ~ eps z / h
+
+
+def heights_and_rates(road, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sampled height and rate arrays."""
+    samples = [road.sample(float(t)) for t in times]
+    return np.array([s.height_m for s in samples]), np.array([s.rate_m_s for s in samples])
+
+
+def central_difference(road, times: np.ndarray) -> np.ndarray:
+    """(z(t + h) - z(t - h)) / 2h."""
+    plus, _ = heights_and_rates(road, times + H_FD)
+    minus, _ = heights_and_rates(road, times - H_FD)
+    return (plus - minus) / (2 * H_FD)
+
+
+def away_from(times: np.ndarray, corners: tuple[float, ...], margin: float = 1e-4) -> np.ndarray:
+    """Times more than ``margin`` from every corner (where the rate is not defined)."""
+    keep = np.ones(times.size, dtype=bool)
+    for c in corners:
+        keep &= np.abs(times - c) > margin
+    return times[keep]
+
+
+CASES = [
+    # (road, corners)
+    (StepRoad(0.05, 0.5, 0.01), (0.5, 0.51)),
+    (StepRoad(-0.03, 0.2, 0.1), (0.2, 0.3)),
+    (CosineBump(0.1, 2.0, 10.0, 0.5), (0.5, 0.7)),
+    (CosineBump(-0.04, 0.5, 5.0, 0.25), (0.25, 0.35)),
+    (SineRoad(0.01, 1.0, 0.5), (0.5,)),
+    (SineRoad(0.02, 7.3, 0.0), (0.0,)),
+    (FlatRoad(), ()),
+]
+
+
+@pytest.mark.parametrize('road, corners', CASES, ids=[type(c[0]).__name__ + str(i) for i, c in enumerate(CASES)])
+def test_rate_is_derivative_of_height(road, corners: tuple[float, ...]) -> None:
+    times = away_from(np.linspace(0.0, 2.0, 4001), corners)
+    _, rate = heights_and_rates(road, times)
+    fd = central_difference(road, times)
+    scale = max(1.0, float(np.abs(rate).max()))
+    # Sine at 7.3 Hz: z''' = A w^3 ~ 1.9e3 m/s^3 -> truncation 3e-10; round-off ~1e-10.
+    np.testing.assert_allclose(rate, fd, rtol=0.0, atol=1e-7 * scale)
+
+
+def test_cosine_bump_shape_peak_and_duration() -> None:
+    """z = h/2 (1 - cos(2 pi v (t - t0) / L)) on [t0, t0 + L/v]: peak h at the middle, 0 elsewhere."""
+    h, length, v, t0 = 0.1, 2.0, 10.0, 0.5
+    bump = CosineBump(h, length, v, t0)
+    assert bump.duration_s == pytest.approx(length / v, rel=1e-15)  # 0.2 s
+    mid = bump.sample(t0 + 0.5 * length / v)
+    assert mid.height_m == pytest.approx(h, rel=1e-15)
+    assert abs(mid.rate_m_s) < 1e-12  # top of the bump: rate 0
+    times = np.linspace(0.0, 1.0, 100001)
+    z, _ = heights_and_rates(bump, times)
+    assert z.max() == pytest.approx(h, rel=1e-9)
+    assert times[np.argmax(z)] == pytest.approx(t0 + 0.1, abs=1e-5)
+    on = (times >= t0) & (times <= t0 + length / v)
+    assert np.all(z[~on] == 0.0)
+    assert np.all(z[on] >= 0.0)
+    # A quarter of the way along: h/2 (1 - cos(pi/2)) = h/2, rate h/2 * (2 pi v / L) * sin(pi/2).
+    q = bump.sample(t0 + 0.25 * length / v)
+    assert q.height_m == pytest.approx(h / 2, rel=1e-12)
+    assert q.rate_m_s == pytest.approx(h / 2 * 2 * math.pi * v / length, rel=1e-12)
+    # Mean height over the bump is h/2 (the cosine averages out over one period).
+    assert z[on].mean() == pytest.approx(h / 2, rel=1e-3)
+
+
+@pytest.mark.parametrize('height', [0.05, -0.05])
+def test_step_reaches_height_after_rise_time(height: float) -> None:
+    t0, rise = 0.5, 0.02
+    step = StepRoad(height, t0, rise)
+    assert step.sample(t0 - 1e-9).height_m == 0.0
+    assert step.sample(t0 + rise / 2).height_m == pytest.approx(height / 2, rel=1e-12)
+    assert step.sample(t0 + rise / 2).rate_m_s == pytest.approx(height / rise, rel=1e-12)
+    for t in (t0 + rise + 1e-9, t0 + 1.0, 1e5):
+        s = step.sample(t)
+        assert s.height_m == height and s.rate_m_s == 0.0
+
+
+def test_ideal_step_has_zero_rise_and_reports_zero_rate() -> None:
+    """Rise time 0: the full height from t0 on; the rate (a Dirac) is reported as 0 (documented)."""
+    step = StepRoad(0.05, 0.3, 0.0)
+    assert step.sample(0.3 - 1e-12) == step.sample(0.0)
+    assert step.sample(0.3).height_m == 0.05 and step.sample(0.3).rate_m_s == 0.0
+
+
+@pytest.mark.parametrize('t0, rise', [(0.5, 0.01), (0.1, 0.01), (0.2, 0.02), (0.2, 0.01)])
+@pytest.mark.parametrize('dt_ns', [1_000_000])
+def test_ramp_end_on_the_loop_grid_reports_the_flat_top(t0: float, rise: float, dt_ns: int) -> None:
+    """At the loop stamp where the ramp ends (t0 + rise, a whole number of ns), the rate is 0.
+
+    The plant holds the road as z + v dt over the next step, so a sample that still reports the
+    ramp rate there makes the plant's road overshoot the step by (h / rise) dt (5 mm for 5 cm over
+    10 ms at 1 ms) for one step. The loop stamps are t_k = k * dt_ns / 1e9 and both t0 and rise
+    are whole nanoseconds, so the corner is an exact grid time and must be read as the flat top,
+    as StepRoad's own convention (tau >= rise: flat) intends.
+    """
+    height = 0.05
+    step = StepRoad(height, t0, rise)
+    k_end = round((t0 + rise) * 1e9) // dt_ns
+    assert k_end * dt_ns == round((t0 + rise) * 1e9)  # the corner is on the grid
+    s = step.sample(k_end * dt_ns / 1e9)
+    assert s.rate_m_s == 0.0
+    assert s.height_m == pytest.approx(height, rel=1e-12)
+    # The held road over the following step stays on the flat top.
+    assert s.height_m + s.rate_m_s * dt_ns / 1e9 == pytest.approx(height, rel=1e-12)
+
+
+def test_sine_rms_over_whole_periods() -> None:
+    """RMS of A sin over whole periods is A / sqrt 2 (mean of sin^2 over a period = 1/2)."""
+    amp, freq, t0 = 0.01, 1.3, 0.2
+    road = SineRoad(amp, freq, t0)
+    periods, per_period = 5, 400
+    times = t0 + np.arange(periods * per_period) / (per_period * freq)
+    z, v = heights_and_rates(road, times)
+    assert math.sqrt(np.mean(z**2)) == pytest.approx(amp / math.sqrt(2), rel=1e-12)
+    # Rate: amplitude A w, also with RMS (A w) / sqrt 2.
+    assert math.sqrt(np.mean(v**2)) == pytest.approx(amp * 2 * math.pi * freq / math.sqrt(2), rel=1e-12)
+    assert road.sample(t0 - 1e-9).height_m == 0.0 and road.sample(t0).height_m == 0.0
+
+
+def test_make_road_selects_each_profile_from_parameters() -> None:
+    p = RoadParams(start_time_s=0.25)
+    assert isinstance(make_road(RoadParams(profile='flat')), FlatRoad)
+    step = RoadParams(profile='step', start_time_s=0.25, step_height_m=0.02, step_rise_time_s=0.05)
+    assert make_road(step) == StepRoad(0.02, 0.25, 0.05)
+    assert make_road(p) == CosineBump(p.bump_height_m, p.bump_length_m, p.vehicle_speed_m_s, 0.25)
+    sine = make_road(RoadParams(profile='sine', sine_amplitude_m=0.03, sine_frequency_hz=2.0))
+    assert isinstance(sine, SineRoad) and sine.amplitude_m == 0.03 and sine.frequency_hz == 2.0
+
+
+@pytest.mark.parametrize('profile', ['flat', 'step', 'cosine_bump', 'sine'])
+def test_roads_are_deterministic(profile: str) -> None:
+    """Two roads from the same parameters, sampled in any order, give identical values."""
+    times = np.linspace(0.0, 3.0, 3001)
+    a = [make_road(RoadParams(profile=profile)).sample(float(t)) for t in times]
+    road = make_road(RoadParams(profile=profile))
+    b = [road.sample(float(t)) for t in times[::-1]][::-1]  # reverse order: no hidden state
+    c = [road.sample(float(t)) for t in times]
+    assert a == b == c
