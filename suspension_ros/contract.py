@@ -129,3 +129,8 @@ def actuator_from_fields(f: JointStateFields) -> ActuatorOutput:
 def imu_specific_force_z(body_acceleration_m_s2: float, gravity_m_s2: float) -> float:
     """What a body-mounted accelerometer reads along z: acceleration plus gravity, m/s^2."""
     return body_acceleration_m_s2 + gravity_m_s2
+
+
+def body_acceleration_from_imu_z(specific_force_z_m_s2: float, gravity_m_s2: float) -> float:
+    """Inverse of :func:`imu_specific_force_z`: body acceleration without gravity, m/s^2."""
+    return specific_force_z_m_s2 - gravity_m_s2

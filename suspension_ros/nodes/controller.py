@@ -12,7 +12,7 @@ import sys
 from sensor_msgs.msg import Imu, JointState
 
 from suspension_ros.contract import (
-    BODY_IMU, CONTROLLER_COMMAND, PLANT_STATE, ROAD_PROFILE,
+    BODY_IMU, CONTROLLER_COMMAND, PLANT_STATE, ROAD_PROFILE, body_acceleration_from_imu_z,
     command_fields, plant_state_from_fields, road_from_fields,
 )
 from suspension_ros.core.controllers import ControllerInput, ControllerParams, make_controller
@@ -54,7 +54,7 @@ class ControllerNode(LoopNodeBase):
         self._put('road', msg, road_from_fields(messages.fields_of(msg)))
 
     def _on_imu(self, msg: Imu) -> None:
-        self._put('accel', msg, msg.linear_acceleration.z - self.gravity_m_s2)
+        self._put('accel', msg, body_acceleration_from_imu_z(msg.linear_acceleration.z, self.gravity_m_s2))
 
     def _put(self, name: str, msg: JointState | Imu, value: object) -> None:
         if not self.lock_step:

@@ -1,0 +1,197 @@
+"""``bag_recorder``: records the loop topics to a rosbag2 bag (MCAP by default) through rosbags.
+
+Subscriptions are raw: the serialized CDR each message arrives as is written unchanged, with the
+message definition and type hash embedded, so ``ros2 bag``, Foxglove and ``rosbags`` read it.
+
+- Log time: in lock-step the message's own header stamp (t_k, read from the CDR bytes), so two
+  runs of a scenario give identical bags; in real-time the node clock at reception.
+- Lock-step runs of N steps end by themselves once every topic holds N messages.
+- SIGINT / SIGTERM close the bag cleanly (index, footer, ``metadata.yaml``); per-topic counts are
+  logged at exit.
+- The parameters of the loop's nodes (same namespace) are fetched through their parameter
+  services and stored in the bag's ``custom_data``: the effective scenario as a params file, the
+  gravity and the static tire load, so analysis needs nothing but the bag.
+"""
+
+from __future__ import annotations
+
+import struct
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+from rclpy.parameter import parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+
+from suspension_ros.bags import CUSTOM_GRAVITY, CUSTOM_SCENARIO_YAML, CUSTOM_STATIC_TIRE_LOAD, add_topic_connection, open_bag_writer
+from suspension_ros.contract import CLOCK, LOOP_TOPICS, PLANT_STATE
+from suspension_ros.core.scenario import NODE_PARAMS, RecorderParams, node_specs
+from suspension_ros.nodes.base import LoopNodeBase
+from suspension_ros.core.errors import ParameterError
+from suspension_ros.nodes.entry import run_node
+from suspension_ros.nodes.parameters import declare_group
+
+_KNOWN_TYPES = {t.name: t.msgtype for t in LOOP_TOPICS + (CLOCK,)}
+_MSG_CLASSES = {'sensor_msgs/msg/JointState': JointState, 'sensor_msgs/msg/Imu': Imu, 'rosgraph_msgs/msg/Clock': Clock}
+_PEERS = tuple(n for n in NODE_PARAMS if n != 'bag_recorder')
+#: Recorder history: deep enough to absorb a burst while the bag flushes a chunk to disk.
+_RECORDER_DEPTH = 1000
+
+
+def cdr_stamp_ns(data: bytes) -> int:
+    """The stamp at the start of a CDR message (Header.stamp or Clock.clock), in ns.
+
+    Both the header of sensor_msgs and rosgraph_msgs/Clock begin with builtin_interfaces/Time
+    (int32 sec, uint32 nanosec) right after the 4-byte encapsulation header, whose second byte
+    says the byte order (1: little endian).
+    """
+    order = '<' if data[1] == 1 else '>'
+    sec, nanosec = struct.unpack_from(order + 'iI', data, 4)
+    return sec * 1_000_000_000 + nanosec
+
+
+class BagRecorderNode(LoopNodeBase):
+    """Records raw CDR of the configured topics."""
+
+    def __init__(self) -> None:
+        super().__init__('bag_recorder')
+        self.params = declare_group(self, RecorderParams)
+        path = Path(self.params.bag_path or time.strftime('bag_%Y%m%d_%H%M%S'))
+        self.writer = open_bag_writer(path, storage=self.params.storage)
+        self.bag_path = path
+        self._sub_qos = QoSProfile(
+            history=self.qos.history, depth=max(self.qos.depth, _RECORDER_DEPTH),
+            reliability=self.qos.reliability, durability=self.qos.durability,
+        )
+        self.counts: dict[str, int] = {}
+        self.subs = []
+        wanted = []
+        for name in self.params.topics:
+            msgtype = _KNOWN_TYPES.get(name) or _KNOWN_TYPES.get(name.lstrip('/'))
+            if msgtype is None:
+                raise ParameterError(
+                    f'{self.get_fully_qualified_name()}: topics: {name!r} is not a loop topic; '
+                    f'known: {", ".join(_KNOWN_TYPES)}'
+                )
+            wanted.append((name, msgtype))
+        # The plant starts step 0 once it sees enough subscriptions on plant/state, but that only
+        # proves *its* writer matched them. Subscribing to plant/state last, after every other
+        # subscription has matched its publisher from this side, means that when the plant counts
+        # this recorder, the recorder already receives everything else.
+        self._callbacks = {name: self._callback_for(name, msgtype) for name, msgtype in wanted}
+        self._gate = [w for w in wanted if w[0].lstrip('/') == PLANT_STATE.name] if self.lock_step else []
+        for name, msgtype in wanted:
+            if (name, msgtype) not in self._gate:
+                self._subscribe(name, msgtype)
+        if self._gate:
+            self._gate_deadline = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
+            self._gate_timer = self.steady_timer(0.002, self._open_gate)
+        self._peer_values: dict[str, dict[str, Any]] = {}
+        self._param_clients = [AsyncParameterClient(self, p) for p in _PEERS]
+        self._requested: set[str] = set()
+        self._params_settled = False
+        self._recording_complete = False
+        self._param_timer = self.steady_timer(0.05, self._fetch_parameters)
+        self._param_deadline = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
+        self.get_logger().info(f'recording {len(wanted)} topics to {path}')
+
+    def _subscribe(self, name: str, msgtype: str) -> None:
+        self.subs.append(
+            self.create_subscription(_MSG_CLASSES[msgtype], name, self._callbacks[name], self._sub_qos, raw=True)
+        )
+
+    def _open_gate(self) -> None:
+        unmatched = [s.topic_name for s in self.subs if s.get_publisher_count() < 1]
+        timed_out = self.steady.now().nanoseconds > self._gate_deadline
+        if unmatched and not timed_out:
+            return
+        if unmatched:
+            self.get_logger().warning(f'no publisher matched yet on {", ".join(unmatched)}; recording anyway')
+        self._gate_timer.cancel()
+        for name, msgtype in self._gate:
+            self._subscribe(name, msgtype)
+
+    def _callback_for(self, name: str, msgtype: str):  # noqa: ANN202 - rclpy callback
+        connection = add_topic_connection(self.writer, self.resolve_topic_name(name), msgtype)
+        self.counts[connection.topic] = 0
+        topic = connection.topic
+        write = self.writer.write
+        lock_step = self.lock_step
+
+        def callback(data: bytes) -> None:
+            stamp = cdr_stamp_ns(data) if lock_step else self.now_ns()
+            write(connection, stamp, data)
+            self.counts[topic] += 1
+            if self.step_count is not None and lock_step and self.counts[topic] >= self.step_count:
+                self._check_complete()
+
+        return callback
+
+    def _check_complete(self) -> None:
+        if all(c >= self.step_count for c in self.counts.values()):
+            self._recording_complete = True
+            # Peers that did not answer yet get a short grace period, not the whole start timeout.
+            now = self.steady.now().nanoseconds
+            self._param_deadline = min(self._param_deadline, now + 2_000_000_000)
+            if self._params_settled:
+                self.finish()
+
+    def _fetch_parameters(self) -> None:
+        """Ask each peer once for its declared parameters; stop asking at the deadline."""
+        pending = [c for c in self._param_clients if c.remote_node_name not in self._peer_values]
+        if not pending or self.steady.now().nanoseconds > self._param_deadline:
+            self._param_timer.cancel()
+            self._params_settled = True
+            if self._recording_complete:
+                self.finish()
+            return
+        for client in pending:
+            if client.remote_node_name in self._requested or not client.services_are_ready():
+                continue
+            self._requested.add(client.remote_node_name)
+            names = [s.name for s in node_specs(client.remote_node_name)]
+            future = client.get_parameters(names)
+            future.add_done_callback(lambda f, c=client, n=names: self._store(c.remote_node_name, n, f))
+
+    def _store(self, remote: str, names: list[str], future: Any) -> None:
+        result = future.result()
+        if result is None:
+            return
+        values = {n: parameter_value_to_python(v) for n, v in zip(names, result.values)}
+        self._peer_values[remote] = values
+
+    def _write_custom_data(self) -> None:
+        if not self._peer_values:
+            return
+        doc = {
+            f'/**/{name}': {'ros__parameters': {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}}
+            for name, values in sorted(self._peer_values.items())
+        }
+        self.writer.set_custom_data(CUSTOM_SCENARIO_YAML, yaml.safe_dump(doc, sort_keys=False))
+        plant = self._peer_values.get('quarter_car_plant')
+        if plant is not None:
+            g = plant['gravity_m_s2']
+            self.writer.set_custom_data(CUSTOM_GRAVITY, repr(g))
+            load = (plant['sprung_mass_kg'] + plant['unsprung_mass_kg']) * g
+            self.writer.set_custom_data(CUSTOM_STATIC_TIRE_LOAD, repr(load))
+
+    def destroy_node(self) -> None:
+        self._write_custom_data()
+        self.writer.close()
+        counts = ', '.join(f'{t}: {c}' for t, c in self.counts.items())
+        # stderr as well as the logger: after a signal the rclpy context may already be gone.
+        print(f'[bag_recorder] closed {self.bag_path}: {counts}', file=sys.stderr, flush=True)
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(BagRecorderNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
