@@ -3,7 +3,8 @@
 Subscribes ``controller/command`` and ``plant/state`` (the stroke and stroke rate that
 pneumatic, hydraulic and semi-active models need). Lock-step: once the command and state
 stamped t_k are in, advance over [t_k, t_k+1] and publish the force, stamped t_k.
-Real-time: a 1 kHz steady-clock timer advances on the newest command.
+Real-time: a 1 kHz steady-clock timer advances on the newest command; the output keeps the
+command's stamp (that of the plant state it answers).
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ class ActuatorNode(LoopNodeBase):
             self.sync = StepSync(('command', 'state'))
         else:
             self._demand_n = 0.0
+            self._command_stamp_ns: int | None = None
             self._last_tick_ns: int | None = None
             self.steady_timer(self.dt_s, self._tick)
 
@@ -46,6 +48,7 @@ class ActuatorNode(LoopNodeBase):
             self._advance()
         else:
             self._demand_n = demand
+            self._command_stamp_ns = messages.stamp_ns_of(msg)
 
     def _on_state(self, msg: JointState) -> None:
         if self.lock_step:
@@ -68,7 +71,9 @@ class ActuatorNode(LoopNodeBase):
         h = self.dt_s if self._last_tick_ns is None else min((now - self._last_tick_ns) / 1e9, 10.0 * self.dt_s)
         self._last_tick_ns = now
         out = self.model.step(h, self._demand_n)
-        self.pub.publish(messages.joint_state(actuator_fields(out), self.now_ns()))
+        # Stamped like the command it executed, i.e. with the plant state the force answers.
+        stamp = self.now_ns() if self._command_stamp_ns is None else self._command_stamp_ns
+        self.pub.publish(messages.joint_state(actuator_fields(out), stamp))
         self.k += 1
         if self.last_step(self.k - 1):
             self.finish()

@@ -2,7 +2,8 @@
 
 Subscribes ``plant/state``, ``road/profile`` and ``plant/body_imu`` (gravity removed with
 ``gravity_m_s2``). Lock-step: once all three inputs stamped t_k are in, the command for t_k.
-Real-time: a 1 kHz steady-clock timer computes the command from the newest inputs.
+Real-time: a 1 kHz steady-clock timer computes the command from the newest inputs and stamps it
+with the stamp of the plant state it used.
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ class ControllerNode(LoopNodeBase):
             self._state = PlantState(0.0, 0.0, 0.0, 0.0)
             self._road = RoadSample(0.0, 0.0)
             self._accel = 0.0
+            self._state_stamp_ns: int | None = None
             self.steady_timer(self.dt_s, self._tick)
 
     def _on_state(self, msg: JointState) -> None:
@@ -59,6 +61,8 @@ class ControllerNode(LoopNodeBase):
     def _put(self, name: str, msg: JointState | Imu, value: object) -> None:
         if not self.lock_step:
             setattr(self, f'_{name}', value)
+            if name == 'state':
+                self._state_stamp_ns = messages.stamp_ns_of(msg)
             return
         self.sync.put(name, messages.stamp_ns_of(msg), value)
         stamp = self.k * self.dt_ns
@@ -72,7 +76,9 @@ class ControllerNode(LoopNodeBase):
         self.k += 1
 
     def _tick(self) -> None:
-        stamp = self.now_ns()
+        # A command carries the stamp of the plant state it answers (the node clock until one
+        # arrived): the latency from that state to the force it causes is then measurable anywhere.
+        stamp = self.now_ns() if self._state_stamp_ns is None else self._state_stamp_ns
         measured = ControllerInput(stamp / 1e9, self._state, self._road, self._accel)
         self.pub.publish(messages.joint_state(command_fields(self.law.command(self.dt_s, measured)), stamp))
         self.k += 1
