@@ -5,7 +5,8 @@ message definition and type hash embedded, so ``ros2 bag``, Foxglove and ``rosba
 
 - Log time: in lock-step the message's own header stamp (t_k, read from the CDR bytes), so two
   runs of a scenario give identical bags; in real-time the node clock at reception.
-- Lock-step runs of N steps end by themselves once every topic holds N messages.
+- Lock-step runs of N steps end by themselves once every topic holds N messages; real-time runs
+  once every publisher it recorded from has left (or on a signal).
 - SIGINT / SIGTERM close the bag cleanly (index, footer, ``metadata.yaml``); per-topic counts are
   logged at exit.
 - The parameters of the loop's nodes (same namespace) are fetched through their parameter
@@ -97,6 +98,9 @@ class BagRecorderNode(LoopNodeBase):
         self._params_settled = False
         self._recording_complete = False
         self._param_timer = self.steady_timer(0.05, self._fetch_parameters)
+        if not self.lock_step:
+            self._seen_publishers = False
+            self.steady_timer(0.1, self._check_publishers_left)
         self._param_deadline = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
         self.get_logger().info(f'recording {len(wanted)} topics to {path}')
 
@@ -138,6 +142,17 @@ class BagRecorderNode(LoopNodeBase):
             # Peers that did not answer yet get a short grace period, not the whole start timeout.
             now = self.steady.now().nanoseconds
             self._param_deadline = min(self._param_deadline, now + 2_000_000_000)
+            if self._params_settled:
+                self.finish()
+
+    def _check_publishers_left(self) -> None:
+        """Real-time: the run is over once every publisher it recorded from has left the graph."""
+        publishing = sum(sub.get_publisher_count() for sub in self.subs)
+        if publishing:
+            self._seen_publishers = True
+        elif self._seen_publishers:
+            self.get_logger().info('all publishers left; closing the bag')
+            self._recording_complete = True
             if self._params_settled:
                 self.finish()
 

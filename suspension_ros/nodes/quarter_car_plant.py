@@ -8,7 +8,7 @@ and the actuator output stamped t_k are both in, integrate to t_k+1 and publish 
 step 0 it waits until its endpoints are matched (``min_state_subscribers`` subscriptions on
 plant/state), failing after ``start_timeout_s`` with the list of what is missing.
 
-Real-time: a 1 kHz steady-clock timer integrates over the measured time since the last tick with
+Real-time: after the same start gate, a 1 kHz steady-clock timer integrates over the measured time since the last tick with
 the newest road sample and actuator force it holds (zero-order hold), then publishes.
 """
 
@@ -46,25 +46,23 @@ class QuarterCarPlantNode(LoopNodeBase):
         self.sub_road = self.create_subscription(JointState, ROAD_PROFILE.name, self._on_road, self.qos)
         self.sub_actuator = self.create_subscription(JointState, ACTUATOR_STATE.name, self._on_actuator, self.qos)
         self.k = 0
-        if self.lock_step:
-            self.pub_clock = self.create_publisher(Clock, CLOCK.name, self.qos)
-            self.sync = StepSync(('road', 'force'))
-            self._start_deadline_ns = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
-            self._start_timer = self.steady_timer(0.005, self._try_start)
-        else:
-            self._road = RoadSample(0.0, 0.0)
-            self._force_n = 0.0
-            self._last_tick_ns: int | None = None
-            self.steady_timer(self.dt_s, self._tick)
+        self.pub_clock = self.create_publisher(Clock, CLOCK.name, self.qos) if self.lock_step else None
+        self.sync = StepSync(('road', 'force'))
+        self._road = RoadSample(0.0, 0.0)
+        self._force_n = 0.0
+        self._last_tick_ns: int | None = None
+        # Both modes start only once the peers are matched, so no node misses the first steps.
+        self._start_deadline_ns = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
+        self._start_timer = self.steady_timer(0.005, self._try_start)
 
-    # -- lock-step -------------------------------------------------------------------------
+    # -- start gate (both modes) ---------------------------------------------------------------
     def missing_peers(self) -> list[str]:
         """What is not matched yet, as readable items (empty when step 0 may start)."""
         missing = []
         want = max(1, self.loop_params.min_state_subscribers)
         if self.pub_state.get_subscription_count() < want:
             missing.append(f'{self.pub_state.topic_name}: {self.pub_state.get_subscription_count()} of {want} subscribers')
-        if self.pub_clock.get_subscription_count() < 1:
+        if self.pub_clock is not None and self.pub_clock.get_subscription_count() < 1:
             missing.append(f'{CLOCK.name}: no subscriber (road_generator)')
         if self.sub_road.get_publisher_count() < 1:
             missing.append(f'{self.sub_road.topic_name}: no publisher (road_generator)')
@@ -76,8 +74,12 @@ class QuarterCarPlantNode(LoopNodeBase):
         missing = self.missing_peers()
         if not missing:
             self._start_timer.cancel()
-            self.get_logger().info(f'peers matched; starting {self.step_count or "unbounded"} lock-step steps')
-            self._publish_step()
+            steps = self.step_count or 'unbounded'
+            self.get_logger().info(f'peers matched; starting {steps} {self.shared.loop_mode} steps')
+            if self.lock_step:
+                self._publish_step()
+            else:
+                self.steady_timer(self.dt_s, self._tick)
         elif self.steady.now().nanoseconds > self._start_deadline_ns:
             self._start_timer.cancel()
             self.get_logger().error(
@@ -85,6 +87,7 @@ class QuarterCarPlantNode(LoopNodeBase):
             )
             self.finish(EXIT_FAILURE)
 
+    # -- lock-step -------------------------------------------------------------------------------
     def _publish_step(self) -> None:
         stamp = self.k * self.dt_ns
         self.pub_clock.publish(messages.clock(stamp))
