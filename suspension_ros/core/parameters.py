@@ -75,7 +75,8 @@ class ParamSpec:
             return 'a list of text'
         lo = '-inf' if self.min is None else f'{self.min:g}'
         hi = 'inf' if self.max is None else f'{self.max:g}'
-        return f'[{lo}, {hi}] {self.unit}'
+        unit = '' if self.unit == '-' else f' {self.unit}'
+        return f'[{lo}, {hi}]{unit}'
 
 
 def param(
