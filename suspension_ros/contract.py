@@ -23,7 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
-from suspension_ros.core.ideal_actuator import ActuatorOutput
+from suspension_ros.core.actuators import ActuatorOutput
 from suspension_ros.core.quarter_car import PlantOutputs, PlantState
 from suspension_ros.core.road import RoadSample
 

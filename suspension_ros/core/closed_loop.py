@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 from suspension_ros.core.controllers import Controller, ControllerInput, make_controller
 from suspension_ros.core.errors import ParameterError
-from suspension_ros.core.ideal_actuator import ActuatorOutput, IdealActuator
+from suspension_ros.core.actuators import Actuator, ActuatorOutput, make_actuator
 from suspension_ros.core.quarter_car import PlantOutputs, PlantState, QuarterCar
 from suspension_ros.core.road import RoadProfile, RoadSample, make_road
 from suspension_ros.core.run_record import RunRecord
@@ -52,7 +52,7 @@ class ClosedLoop:
         self.dt_s = self.dt_ns / NS_PER_S
         self.road: RoadProfile = make_road(scenario.road)
         self.controller: Controller = make_controller(scenario.controller)
-        self.actuator = IdealActuator(scenario.actuator)
+        self.actuator: Actuator = make_actuator(scenario.actuator)
         self.plant = QuarterCar(scenario.plant)
         self.k = 0
 
@@ -66,7 +66,7 @@ class ClosedLoop:
         command = self.controller.command(
             self.dt_s, ControllerInput(t_s, state, road, outputs.body_acceleration_m_s2)
         )
-        actuator = self.actuator.step(self.dt_s, command)
+        actuator = self.actuator.step(self.dt_s, command, state)
         self.plant.step(self.dt_s, road.height_m, road.rate_m_s, actuator.force_n)
         self.k += 1
         return StepResult(stamp_ns, state, outputs, road, command, actuator)

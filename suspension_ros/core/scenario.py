@@ -22,7 +22,7 @@ import yaml
 
 from suspension_ros.core.controllers.selection import ControllerParams
 from suspension_ros.core.errors import ParameterError, ScenarioError
-from suspension_ros.core.ideal_actuator import ActuatorParams
+from suspension_ros.core.actuators import ActuatorParams
 from suspension_ros.core.parameters import ParamSpec, build, param, specs_of, validate_value
 from suspension_ros.contract import LOOP_TOPICS
 from suspension_ros.core.quarter_car import QuarterCarParams, gravity_param

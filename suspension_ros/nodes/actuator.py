@@ -13,8 +13,11 @@ import sys
 
 from sensor_msgs.msg import JointState
 
-from suspension_ros.contract import ACTUATOR_STATE, CONTROLLER_COMMAND, PLANT_STATE, actuator_fields, command_from_fields
-from suspension_ros.core.ideal_actuator import ActuatorParams, IdealActuator
+from suspension_ros.contract import (
+    ACTUATOR_STATE, CONTROLLER_COMMAND, PLANT_STATE, actuator_fields, command_from_fields, plant_state_from_fields,
+)
+from suspension_ros.core.actuators import ActuatorParams, make_actuator
+from suspension_ros.core.quarter_car import PlantState
 from suspension_ros.nodes import messages
 from suspension_ros.nodes.base import LoopNodeBase
 from suspension_ros.nodes.entry import run_node
@@ -28,7 +31,7 @@ class ActuatorNode(LoopNodeBase):
     def __init__(self) -> None:
         super().__init__('actuator')
         self.params = declare_group(self, ActuatorParams)
-        self.model = IdealActuator(self.params)
+        self.model = make_actuator(self.params)
         self.pub = self.create_publisher(JointState, ACTUATOR_STATE.name, self.qos)
         self.create_subscription(JointState, CONTROLLER_COMMAND.name, self._on_command, self.qos)
         self.create_subscription(JointState, PLANT_STATE.name, self._on_state, self.qos)
@@ -37,6 +40,7 @@ class ActuatorNode(LoopNodeBase):
             self.sync = StepSync(('command', 'state'))
         else:
             self._demand_n = 0.0
+            self._state = PlantState(0.0, 0.0, 0.0, 0.0)
             self._command_stamp_ns: int | None = None
             self._last_tick_ns: int | None = None
             self.steady_timer(self.dt_s, self._tick)
@@ -51,16 +55,19 @@ class ActuatorNode(LoopNodeBase):
             self._command_stamp_ns = messages.stamp_ns_of(msg)
 
     def _on_state(self, msg: JointState) -> None:
+        state = plant_state_from_fields(messages.fields_of(msg))[0]
         if self.lock_step:
-            self.sync.put('state', messages.stamp_ns_of(msg), None)
+            self.sync.put('state', messages.stamp_ns_of(msg), state)
             self._advance()
+        else:
+            self._state = state
 
     def _advance(self) -> None:
         stamp = self.k * self.dt_ns
         inputs = self.sync.take(stamp)
         if inputs is None or self.done:
             return
-        out = self.model.step(self.dt_s, inputs['command'])
+        out = self.model.step(self.dt_s, inputs['command'], inputs['state'])
         self.pub.publish(messages.joint_state(actuator_fields(out), stamp))
         if self.last_step(self.k):
             self.finish()
@@ -70,7 +77,7 @@ class ActuatorNode(LoopNodeBase):
         now = self.steady.now().nanoseconds
         h = self.dt_s if self._last_tick_ns is None else min((now - self._last_tick_ns) / 1e9, 10.0 * self.dt_s)
         self._last_tick_ns = now
-        out = self.model.step(h, self._demand_n)
+        out = self.model.step(h, self._demand_n, self._state)
         # Stamped like the command it executed, i.e. with the plant state the force answers.
         stamp = self.now_ns() if self._command_stamp_ns is None else self._command_stamp_ns
         self.pub.publish(messages.joint_state(actuator_fields(out), stamp))

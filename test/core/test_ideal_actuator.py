@@ -12,7 +12,7 @@ import math
 import numpy as np
 import pytest
 
-from suspension_ros.core.ideal_actuator import ActuatorParams, IdealActuator
+from suspension_ros.core.actuators import ActuatorParams, IdealActuator
 
 NO_RATE_LIMIT = 1e12  # N/s, the schema's maximum: never binds for the forces below
 

@@ -14,35 +14,18 @@ depend on dt beyond the hold itself; where the rate limit binds, the force moves
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-from suspension_ros.core.parameters import param
+from suspension_ros.core.actuators.base import ActuatorOutput
+from suspension_ros.core.quarter_car import PlantState
 
-ACTUATOR_TYPES = ('ideal',)
-
-
-@dataclass(frozen=True)
-class ActuatorParams:
-    """Actuator parameters (the ``actuator`` node section)."""
-
-    type: str = param('ideal', '-', 'actuator model', choices=ACTUATOR_TYPES)
-    time_constant_s: float = param(0.005, 's', 'first-order lag time constant (0: no lag)', min=0.0, max=10.0)
-    max_force_n: float = param(5000.0, 'N', 'force saturation, symmetric', min=0.0, max=1e7)
-    max_force_rate_n_per_s: float = param(1.0e6, 'N/s', 'force rate limit', min=1e-6, max=1e12)
-
-
-@dataclass(frozen=True)
-class ActuatorOutput:
-    """What the actuator reports for one step: achieved and (saturated) demanded force, N."""
-
-    force_n: float
-    demand_n: float
-
+if TYPE_CHECKING:
+    from suspension_ros.core.actuators.selection import ActuatorParams
 
 class IdealActuator:
     """First-order lag with saturation and rate limit; state is the achieved force (N)."""
 
-    def __init__(self, params: ActuatorParams) -> None:
+    def __init__(self, params: 'ActuatorParams') -> None:
         self.params = params
         self._force_n = 0.0
 
@@ -51,8 +34,11 @@ class IdealActuator:
         """Achieved force, N."""
         return self._force_n
 
-    def step(self, dt_s: float, demand_n: float) -> ActuatorOutput:
-        """Advance over ``dt_s`` with ``demand_n`` held; returns the force at the end of the step."""
+    def step(self, dt_s: float, demand_n: float, state: PlantState | None = None) -> ActuatorOutput:
+        """Advance over ``dt_s`` with ``demand_n`` held; returns the force at the end of the step.
+
+        ``state`` is not used: an ideal force actuator does not depend on the stroke.
+        """
         p = self.params
         target = min(max(demand_n, -p.max_force_n), p.max_force_n)
         f = self._force_n
