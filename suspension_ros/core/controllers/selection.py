@@ -1,16 +1,27 @@
-"""Controller parameters (the ``controller`` node section) and the factory that selects a law."""
+"""Controller parameters (the ``controller`` node section) and the factory that selects a law.
+
+Every law reads only the fields it needs; the others keep their defaults and are ignored.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 from suspension_ros.core.controllers.base import Controller
+from suspension_ros.core.controllers.groundhook import GroundhookController
+from suspension_ros.core.controllers.hybrid import HybridController
+from suspension_ros.core.controllers.lqr import LqrController, LqrWeights, QuarterCarModel
 from suspension_ros.core.controllers.passive import PassiveController
+from suspension_ros.core.controllers.pid import FEEDBACK_SIGNALS, PidController
+from suspension_ros.core.controllers.semi_active import ClippedSkyhookController, OnOffSkyhookController
 from suspension_ros.core.controllers.skyhook import SkyhookController
 from suspension_ros.core.errors import ParameterError
 from suspension_ros.core.parameters import param
 
-CONTROLLER_TYPES = ('passive', 'skyhook')
+CONTROLLER_TYPES = (
+    'passive', 'skyhook', 'groundhook', 'hybrid', 'skyhook_clipped', 'skyhook_on_off', 'pid', 'lqr',
+)
+PID_FEEDBACK = tuple(FEEDBACK_SIGNALS)
 
 
 @dataclass(frozen=True)
@@ -19,7 +30,108 @@ class ControllerParams:
 
     type: str = param('passive', '-', 'control law', choices=CONTROLLER_TYPES)
     skyhook_gain_n_s_per_m: float = param(
-        3000.0, 'N*s/m', 'continuous skyhook gain c_sky (F = -c_sky * body velocity)', min=0.0, max=1e7
+        3000.0, 'N*s/m',
+        'continuous skyhook gain c_sky (F = -c_sky * body velocity; skyhook_clipped uses it too)',
+        min=0.0, max=1e7,
+    )
+    # groundhook and hybrid
+    groundhook_gain_n_s_per_m: float = param(
+        1500.0, 'N*s/m', 'groundhook gain c_gnd (F = +c_gnd * wheel velocity)', min=0.0, max=1e7
+    )
+    hybrid_gain_n_s_per_m: float = param(
+        3000.0, 'N*s/m', 'hybrid total gain c_hyb (F = c_hyb (-alpha v_s + (1 - alpha) v_u))', min=0.0, max=1e7
+    )
+    hybrid_alpha: float = param(
+        0.5, '-', 'hybrid blend alpha (1: skyhook, 0: groundhook)', min=0.0, max=1.0
+    )
+    # skyhook_on_off
+    on_off_high_damping_n_s_per_m: float = param(
+        4000.0, 'N*s/m',
+        'skyhook_on_off: damping demanded when v_s (v_s - v_u) > 0 (F = -c_on (v_s - v_u)); '
+        '>= the damper c_max gives c_max',
+        min=0.0, max=1e7,
+    )
+    on_off_low_damping_n_s_per_m: float = param(
+        0.0, 'N*s/m',
+        'skyhook_on_off: damping demanded otherwise (F = -c_off (v_s - v_u)); <= the damper c_min gives c_min',
+        min=0.0, max=1e7,
+    )
+    # pid
+    pid_feedback: str = param(
+        'body_displacement', '-',
+        'pid: feedback signal e (setpoint 0): body_displacement z_s, body_minus_road z_s - z_r (seed 003), '
+        'deflection z_s - z_u',
+        choices=PID_FEEDBACK,
+    )
+    pid_kp_n_per_m: float = param(
+        20000.0, 'N/m', 'pid: proportional gain k_p (F = -(k_p e + k_i int e dt + k_d de/dt))', min=0.0, max=1e9
+    )
+    pid_ki_n_per_m_s: float = param(5000.0, 'N/(m*s)', 'pid: integral gain k_i', min=0.0, max=1e10)
+    pid_kd_n_s_per_m: float = param(3000.0, 'N*s/m', 'pid: derivative gain k_d (on the measurement)', min=0.0, max=1e8)
+    pid_output_limit_n: float = param(
+        5000.0, 'N', 'pid: output limit, symmetric (the integrator is clamped while saturated)', min=0.0, max=1e7
+    )
+    pid_derivative_filter_time_constant_s: float = param(
+        0.0, 's', 'pid: first-order filter on the derivative (0: none)', min=0.0, max=10.0
+    )
+    # lqr: cost weights
+    lqr_body_acceleration_weight: float = param(
+        1.0, 's^4/m^2', 'lqr: weight q_a on body acceleration^2', min=0.0, max=1e12
+    )
+    lqr_suspension_travel_weight: float = param(
+        1.0e3, '1/m^2', 'lqr: weight q_t on suspension travel (z_s - z_u)^2', min=0.0, max=1e15
+    )
+    lqr_tire_deflection_weight: float = param(
+        1.0e4, '1/m^2', 'lqr: weight q_d on tire deflection (z_u - z_r)^2', min=0.0, max=1e15
+    )
+    lqr_force_weight: float = param(
+        1.0e-8, '1/N^2', 'lqr: weight r on actuator force^2 (> 0 unless the acceleration weight is)', min=0.0, max=1e6
+    )
+    # lqr: design model (the controller does not see the plant's parameters; defaults: seed 001)
+    model_sprung_mass_kg: float = param(300.0, 'kg', 'lqr design model: sprung mass', min=1e-3, max=1e6)
+    model_unsprung_mass_kg: float = param(80.0, 'kg', 'lqr design model: unsprung mass', min=1e-3, max=1e6)
+    model_spring_stiffness_n_per_m: float = param(
+        17200.0, 'N/m', 'lqr design model: suspension spring rate', min=0.0, max=1e9
+    )
+    model_damping_n_s_per_m: float = param(
+        1200.0, 'N*s/m', 'lqr design model: passive suspension damping', min=0.0, max=1e8
+    )
+    model_tire_stiffness_n_per_m: float = param(
+        196000.0, 'N/m', 'lqr design model: tire stiffness', min=1.0, max=1e10
+    )
+    model_tire_damping_n_s_per_m: float = param(
+        0.0, 'N*s/m', 'lqr design model: tire damping', min=0.0, max=1e7
+    )
+
+    def check(self, where: str) -> None:
+        """Cross-parameter check of the law in use: the LQR needs a positive weight on the force."""
+        if self.type == 'lqr' and not (self.lqr_force_weight > 0.0 or self.lqr_body_acceleration_weight > 0.0):
+            raise ParameterError(
+                f'{where}: lqr_force_weight = {self.lqr_force_weight!r} and lqr_body_acceleration_weight = '
+                f'{self.lqr_body_acceleration_weight!r}: at least one must be > 0 (the force would be free); '
+                'set lqr_force_weight > 0 (1/N^2)'
+            )
+
+
+def lqr_model_of(p: ControllerParams) -> QuarterCarModel:
+    """The LQR's design model from the controller's ``model_*`` parameters."""
+    return QuarterCarModel(
+        sprung_mass_kg=p.model_sprung_mass_kg,
+        unsprung_mass_kg=p.model_unsprung_mass_kg,
+        spring_stiffness_n_per_m=p.model_spring_stiffness_n_per_m,
+        damping_n_s_per_m=p.model_damping_n_s_per_m,
+        tire_stiffness_n_per_m=p.model_tire_stiffness_n_per_m,
+        tire_damping_n_s_per_m=p.model_tire_damping_n_s_per_m,
+    )
+
+
+def lqr_weights_of(p: ControllerParams) -> LqrWeights:
+    """The LQR's cost weights from the controller's ``lqr_*`` parameters."""
+    return LqrWeights(
+        body_acceleration=p.lqr_body_acceleration_weight,
+        suspension_travel=p.lqr_suspension_travel_weight,
+        tire_deflection=p.lqr_tire_deflection_weight,
+        force=p.lqr_force_weight,
     )
 
 
@@ -29,4 +141,19 @@ def make_controller(p: ControllerParams) -> Controller:
         return PassiveController()
     if p.type == 'skyhook':
         return SkyhookController(p.skyhook_gain_n_s_per_m)
+    if p.type == 'groundhook':
+        return GroundhookController(p.groundhook_gain_n_s_per_m)
+    if p.type == 'hybrid':
+        return HybridController(p.hybrid_gain_n_s_per_m, p.hybrid_alpha)
+    if p.type == 'skyhook_clipped':
+        return ClippedSkyhookController(p.skyhook_gain_n_s_per_m)
+    if p.type == 'skyhook_on_off':
+        return OnOffSkyhookController(p.on_off_high_damping_n_s_per_m, p.on_off_low_damping_n_s_per_m)
+    if p.type == 'pid':
+        return PidController(
+            p.pid_kp_n_per_m, p.pid_ki_n_per_m_s, p.pid_kd_n_s_per_m, p.pid_output_limit_n,
+            p.pid_feedback, p.pid_derivative_filter_time_constant_s,
+        )
+    if p.type == 'lqr':
+        return LqrController(lqr_model_of(p), lqr_weights_of(p))
     raise ParameterError(f'controller: type = {p.type!r}: allowed: {", ".join(CONTROLLER_TYPES)}')
