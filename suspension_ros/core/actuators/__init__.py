@@ -1,4 +1,4 @@
-'''Actuator models: each turns a demanded force into the force applied between body and wheel.'''
+"""Actuator models: each turns a demanded force into the force applied between body and wheel."""
 
 from suspension_ros.core.actuators.base import Actuator, ActuatorOutput
 from suspension_ros.core.actuators.ideal import IdealActuator
