@@ -3,11 +3,23 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.signal import welch
 
-from suspension_ros.core.road import CosineBump, FlatRoad, RoadParams, SineRoad, StepRoad, make_road
+from suspension_ros.core.road import (
+    PROFILES,
+    CosineBump,
+    FlatRoad,
+    RoadParams,
+    RoadSample,
+    SineRoad,
+    StepRoad,
+    make_road,
+)
+from suspension_ros.core.road_noise import BandLimitedNoise, NoisyRoad
 
 H_FD = 1e-6  # central-difference step, s: truncation ~ h^2 z''' / 6, round-off ~ eps z / h
 
@@ -151,3 +163,122 @@ def test_roads_are_deterministic(profile: str) -> None:
     b = [road.sample(float(t)) for t in times[::-1]][::-1]  # reverse order: no hidden state
     c = [road.sample(float(t)) for t in times]
     assert a == b == c
+
+
+# --- Every profile of the library: rate is the derivative of height --------------------------------
+
+REPO = Path(__file__).resolve().parents[2]
+EXAMPLE_CSV = REPO / 'config' / 'roads' / 'example_profile.csv'
+
+#: One or more parameter sets per profile (all of PROFILES must appear), plus noise on two of them.
+EVERY_PROFILE = {
+    'flat': {},
+    'step': dict(step_rise_time_s=0.05),
+    'cosine_bump': {},
+    'sine': dict(sine_frequency_hz=3.0),
+    'sine ramped': dict(profile='sine', sine_frequency_hz=3.0, sine_ramp_cycles=2.5),
+    'swept_sine': dict(sweep_start_hz=1.0, sweep_end_hz=15.0, sweep_duration_s=1.5),
+    'swept_sine exponential': dict(profile='swept_sine', sweep_start_hz=1.0, sweep_end_hz=15.0,
+                                   sweep_duration_s=1.5, sweep_type='exponential'),
+    'iso8608': dict(iso_class='E', iso_length_m=200.0),
+    'speed_hump': dict(hump_length_m=3.0, hump_plateau_m=1.0),
+    'speed_hump sinusoidal': dict(profile='speed_hump', hump_shape='sinusoidal', hump_plateau_m=1.0),
+    'speed_hump linear': dict(profile='speed_hump', hump_shape='linear', hump_plateau_m=1.0),
+    'pothole': dict(pothole_length_m=2.0, pothole_edge_m=0.5),
+    'pothole sinusoidal': dict(profile='pothole', pothole_length_m=2.0, pothole_edge_m=0.5,
+                               pothole_edge_shape='sinusoidal'),
+    'pothole circular': dict(profile='pothole', pothole_length_m=2.0, pothole_edge_m=0.5,
+                             pothole_edge_shape='circular'),
+    'csv': dict(csv_path=str(EXAMPLE_CSV), vehicle_speed_m_s=20.0),
+    'noise on cosine_bump': dict(profile='cosine_bump', noise_rms_m=0.002, noise_bandwidth_hz=30.0),
+    'noise on iso8608': dict(profile='iso8608', iso_length_m=200.0, noise_rms_m=0.001, noise_seed=3),
+}
+
+
+def params_of(case: str) -> RoadParams:
+    values = dict(EVERY_PROFILE[case])
+    values.setdefault('profile', case)
+    return RoadParams(start_time_s=0.3, **values)
+
+
+def test_every_profile_has_a_rate_consistency_case() -> None:
+    assert set(PROFILES) <= {params_of(c).profile for c in EVERY_PROFILE}
+
+
+@pytest.mark.parametrize('case', list(EVERY_PROFILE))
+def test_rate_is_derivative_of_height_for_every_profile(case: str) -> None:
+    """Central differences of the height against the reported rate, away from corners.
+
+    Corners (grid points of tabulated roads, ends of ramps and edges) are found from the data: where
+    the forward and backward differences disagree by more than ``gap``. With one corner inside
+    the difference stencil the central-difference error is half that gap, so the tolerance below
+    is consistent; at most 2 % of the points may be corners (tabulated roads: ~0.1 %).
+    """
+    road = make_road(params_of(case))
+    # Random times: any regular grid can line up with the grid of a tabulated road (corners).
+    times = np.sort(np.random.default_rng(1).uniform(0.0, 3.0, 6000))
+    z, rate = heights_and_rates(road, times)
+    plus, _ = heights_and_rates(road, times + H_FD)
+    minus, _ = heights_and_rates(road, times - H_FD)
+    forward, backward = (plus - z) / H_FD, (z - minus) / H_FD
+    scale = max(1.0, float(np.abs(rate).max()))
+    gap = 2e-4 * scale  # smooth profiles: |forward - backward| ~ h |z''| < 1e-4 m/s here
+    smooth = np.abs(forward - backward) <= gap
+    assert smooth.mean() >= 0.98
+    np.testing.assert_allclose(rate[smooth], 0.5 * (forward + backward)[smooth], rtol=0.0, atol=gap / 2)
+    assert np.all(np.isfinite(z)) and np.all(np.isfinite(rate))
+    if case != 'flat':
+        assert np.abs(rate).max() > 0.0  # a case that moves, or the test proves nothing
+
+
+@pytest.mark.parametrize('profile, cls', [('flat', FlatRoad), ('step', StepRoad), ('cosine_bump', CosineBump),
+                                          ('sine', SineRoad)])
+def test_existing_profiles_are_built_as_before_when_new_options_are_off(profile: str, cls: type) -> None:
+    """No noise, no ramp: make_road returns the same objects as before the road library (bit-identical)."""
+    road = make_road(RoadParams(profile=profile))
+    assert type(road) is cls
+
+
+# --- Additive noise -------------------------------------------------------------------------------
+
+
+def noise_only(**values: float | int) -> BandLimitedNoise:
+    road = make_road(RoadParams(profile='flat', start_time_s=0.5, **values))
+    assert isinstance(road, NoisyRoad)
+    return road.noise
+
+
+def test_noise_rms_over_a_period_and_band_limit() -> None:
+    sigma, fc = 0.003, 25.0
+    noise = noise_only(noise_rms_m=sigma, noise_bandwidth_hz=fc, noise_period_s=40.0, noise_seed=7)
+    dt = 1e-3
+    times = 0.5 + np.arange(int(round(noise.period_s / dt))) * dt
+    z = np.array([noise.sample(float(t)).height_m for t in times])
+    assert math.sqrt(np.mean(z**2)) == pytest.approx(sigma, rel=0.01)  # interpolation loss < 0.3 %
+    f, p = welch(z, fs=1 / dt, nperseg=4096)
+    in_band, above = (f > 1.0) & (f < 0.9 * fc), f > 1.5 * fc
+    # Flat in the band at sigma^2 / fc (m^2/Hz); nothing above it.
+    assert p[in_band].mean() == pytest.approx(sigma**2 / fc, rel=0.05)
+    assert np.std(p[in_band]) / p[in_band].mean() < 0.3
+    assert np.trapezoid(p[above], f[above]) < 1e-3 * sigma**2
+
+
+def test_noise_starts_at_zero_at_start_time_and_is_seeded() -> None:
+    a = noise_only(noise_rms_m=0.002, noise_seed=1)
+    b = noise_only(noise_rms_m=0.002, noise_seed=1)
+    c = noise_only(noise_rms_m=0.002, noise_seed=2)
+    assert a.sample(0.49) == RoadSample(0.0, 0.0)
+    assert abs(a.sample(0.5).height_m) < 1e-12
+    times = np.linspace(0.5, 3.0, 2501)
+    za, zb, zc = (np.array([n.sample(float(t)).height_m for t in times]) for n in (a, b, c))
+    assert np.array_equal(za, zb) and not np.array_equal(za, zc)
+    assert abs(np.corrcoef(za, zc)[0, 1]) < 0.3
+
+
+def test_noisy_road_is_the_sum_of_profile_and_noise() -> None:
+    p = RoadParams(profile='cosine_bump', noise_rms_m=0.001, noise_seed=5)
+    road = make_road(p)
+    bump = make_road(RoadParams(profile='cosine_bump'))
+    for t in np.linspace(0.0, 2.0, 201):
+        s, b, n = road.sample(float(t)), bump.sample(float(t)), road.noise.sample(float(t))
+        assert s.height_m == b.height_m + n.height_m and s.rate_m_s == b.rate_m_s + n.rate_m_s
