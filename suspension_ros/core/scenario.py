@@ -44,7 +44,10 @@ class SharedParams:
         'lock_step', '-', 'lock_step: deterministic, plant owns /clock; real_time: 1 kHz steady timers',
         choices=LOOP_MODES, shared=True,
     )
-    qos_depth: int = param(10, '-', 'history depth of the loop topics (KEEP_LAST)', min=1, max=100000, shared=True)
+    qos_depth: int = param(
+        1000, '-', 'history depth of the loop topics (KEEP_LAST): 1 s at 1 kHz, so a subscriber that '
+        'falls behind (a busy recorder) catches up without losing messages', min=1, max=100000, shared=True,
+    )
     qos_reliability: str = param(
         'reliable', '-', 'reliability of the loop topics', choices=('reliable', 'best_effort'), shared=True
     )

@@ -6,7 +6,8 @@ message definition and type hash embedded, so ``ros2 bag``, Foxglove and ``rosba
 - Log time: in lock-step the message's own header stamp (t_k, read from the CDR bytes), so two
   runs of a scenario give identical bags; in real-time the node clock at reception.
 - Lock-step runs of N steps end by themselves once every topic holds N messages; real-time runs
-  once every publisher it recorded from has left (or on a signal).
+  once every publisher it recorded from has left (or on a signal). A lock-step run whose
+  publishers leave before N messages arrived also ends then, with a warning, rather than hang.
 - SIGINT / SIGTERM close the bag cleanly (index, footer, ``metadata.yaml``); per-topic counts are
   logged at exit.
 - The parameters of the loop's nodes (same namespace) are fetched through their parameter
@@ -98,9 +99,8 @@ class BagRecorderNode(LoopNodeBase):
         self._params_settled = False
         self._recording_complete = False
         self._param_timer = self.steady_timer(0.05, self._fetch_parameters)
-        if not self.lock_step:
-            self._seen_publishers = False
-            self.steady_timer(0.1, self._check_publishers_left)
+        self._seen_publishers = False
+        self.steady_timer(0.1, self._check_publishers_left)
         self._param_deadline = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
         self.get_logger().info(f'recording {len(wanted)} topics to {path}')
 
@@ -146,12 +146,24 @@ class BagRecorderNode(LoopNodeBase):
                 self.finish()
 
     def _check_publishers_left(self) -> None:
-        """Real-time: the run is over once every publisher it recorded from has left the graph."""
+        """The run is over once every publisher it recorded from has left the graph.
+
+        The normal end of a real-time run; in lock-step the run normally ends at N messages per
+        topic, and this only ends a run that lost messages (the counts at exit show which) instead
+        of waiting for them for ever.
+        """
+        if self.done:
+            return
         publishing = sum(sub.get_publisher_count() for sub in self.subs)
         if publishing:
             self._seen_publishers = True
         elif self._seen_publishers:
-            self.get_logger().info('all publishers left; closing the bag')
+            if self.lock_step and self.step_count is not None:
+                self.get_logger().warning(
+                    f'publishers left before {self.step_count} messages arrived on every topic; closing the bag'
+                )
+            else:
+                self.get_logger().info('all publishers left; closing the bag')
             self._recording_complete = True
             if self._params_settled:
                 self.finish()

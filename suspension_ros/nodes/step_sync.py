@@ -27,7 +27,15 @@ class StepSync:
         self.duplicates = 0
 
     def put(self, name: str, stamp_ns: int, value: Any) -> None:
-        """Store input ``name`` of the step stamped ``stamp_ns``."""
+        """Store input ``name`` of the step stamped ``stamp_ns``.
+
+        Raises
+        ------
+        KeyError
+            ``name`` is not one of the inputs (a wiring bug, not a message to drop).
+        """
+        if name not in self.inputs:
+            raise KeyError(f'StepSync: {name!r} is not one of the inputs {self.inputs}')
         if stamp_ns <= self._consumed_up_to:
             self.duplicates += 1
             return
