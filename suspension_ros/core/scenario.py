@@ -83,7 +83,7 @@ class PlantLoopParams:
 
     min_state_subscribers: int = param(
         1, '-', 'matched subscriptions on plant/state to wait for before step 0 '
-        '(controller, actuator and recorder in the launch file: 3)', min=0, max=1000,
+        '(road generator, controller, actuator and recorder in the launch file: 4)', min=0, max=1000,
     )
 
 

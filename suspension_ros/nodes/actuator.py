@@ -3,7 +3,7 @@
 Subscribes ``controller/command`` and ``plant/state`` (the stroke and stroke rate that
 pneumatic, hydraulic and semi-active models need). Lock-step: once the command and state
 stamped t_k are in, advance over [t_k, t_k+1] and publish the force, stamped t_k.
-Real-time: a 1 kHz steady-clock timer advances on the newest command; the output keeps the
+Real-time: from the first plant state on, a 1 kHz steady-clock timer advances on the newest command; the output keeps the
 command's stamp (that of the plant state it answers).
 """
 
@@ -43,7 +43,6 @@ class ActuatorNode(LoopNodeBase):
             self._state = PlantState(0.0, 0.0, 0.0, 0.0)
             self._command_stamp_ns: int | None = None
             self._last_tick_ns: int | None = None
-            self.steady_timer(self.dt_s, self._tick)
 
     def _on_command(self, msg: JointState) -> None:
         demand = command_from_fields(messages.fields_of(msg))
@@ -61,6 +60,7 @@ class ActuatorNode(LoopNodeBase):
             self._advance()
         else:
             self._state = state
+            self.start_ticking()
 
     def _advance(self) -> None:
         stamp = self.k * self.dt_ns

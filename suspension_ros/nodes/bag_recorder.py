@@ -5,8 +5,8 @@ message definition and type hash embedded, so ``ros2 bag``, Foxglove and ``rosba
 
 - Log time: in lock-step the message's own header stamp (t_k, read from the CDR bytes), so two
   runs of a scenario give identical bags; in real-time the node clock at reception.
-- Lock-step runs of N steps end by themselves once every topic holds N messages; real-time runs
-  once every publisher it recorded from has left (or on a signal). A lock-step run whose
+- Bounded runs (``duration_s`` > 0) end by themselves: lock-step once every topic holds N
+  messages, real-time once every publisher it recorded from has left; unbounded ones on a signal. A lock-step run whose
   publishers leave before N messages arrived also ends then, with a warning, rather than hang.
 - SIGINT / SIGTERM close the bag cleanly (index, footer, ``metadata.yaml``); per-topic counts are
   logged at exit.
@@ -145,19 +145,23 @@ class BagRecorderNode(LoopNodeBase):
             if self._params_settled:
                 self.finish()
 
+    def drain_progress(self) -> int:
+        """Messages written so far (the entry point drains until this stops growing)."""
+        return sum(self.counts.values())
+
     def _check_publishers_left(self) -> None:
-        """The run is over once every publisher it recorded from has left the graph.
+        """A bounded run is over once every publisher it recorded from has left the graph.
 
         The normal end of a real-time run; in lock-step the run normally ends at N messages per
         topic, and this only ends a run that lost messages (the counts at exit show which) instead
         of waiting for them for ever.
         """
-        if self.done:
+        if self.done or self.step_count is None:  # an unbounded run records until it is stopped
             return
         publishing = sum(sub.get_publisher_count() for sub in self.subs)
         if publishing:
             self._seen_publishers = True
-        elif self._seen_publishers:
+        elif self._seen_publishers and not self._recording_complete:
             if self.lock_step and self.step_count is not None:
                 self.get_logger().warning(
                     f'publishers left before {self.step_count} messages arrived on every topic; closing the bag'
@@ -165,6 +169,9 @@ class BagRecorderNode(LoopNodeBase):
             else:
                 self.get_logger().info('all publishers left; closing the bag')
             self._recording_complete = True
+            # Peers that never answered the parameter request get a short grace period only.
+            now = self.steady.now().nanoseconds
+            self._param_deadline = min(self._param_deadline, now + 2_000_000_000)
             if self._params_settled:
                 self.finish()
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.timer import Timer
 
@@ -10,6 +11,10 @@ from suspension_ros.core.closed_loop import step_ns
 from suspension_ros.core.scenario import SharedParams
 from suspension_ros.nodes.parameters import declare_group
 from suspension_ros.nodes.qos import loop_qos
+
+
+#: How long a finishing node waits for its subscribers to acknowledge its last messages, s.
+ACK_TIMEOUT_S = 5.0
 
 
 class LoopNodeBase(Node):
@@ -38,17 +43,41 @@ class LoopNodeBase(Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.done = False
         self.exit_code = 0
+        self._ticker: Timer | None = None
 
     def steady_timer(self, period_s: float, callback) -> Timer:  # noqa: ANN001 - rclpy callback
         """A timer on the steady clock: never follows /clock, never jumps with the wall clock."""
         return self.create_timer(period_s, callback, clock=self.steady)
+
+    def start_ticking(self) -> None:
+        """Real time: start the 1 kHz ``_tick`` timer, once (call it on the first plant state).
+
+        The plant publishes its first state only after its start gate, when every peer is matched;
+        starting the other nodes' ticks from that message means a bounded run counts its N ticks
+        from the same moment in every node, and no node finishes before the plant started.
+        """
+        if self._ticker is None:
+            self._ticker = self.steady_timer(self.dt_s, self._tick)
+
+    def _tick(self) -> None:
+        raise NotImplementedError(f'{type(self).__name__} has no real-time tick')
 
     def now_ns(self) -> int:
         """Node clock (ROS time) in ns: the stamp of real-time messages."""
         return self.get_clock().now().nanoseconds
 
     def finish(self, exit_code: int = 0) -> None:
-        """Mark this node's part of the run as over."""
+        """Mark this node's part of the run as over, once its last messages are delivered.
+
+        A reliable writer that is destroyed takes the samples its readers have not acknowledged
+        with it; a recorder that lags behind the loop would lose the end of the run. So the loop
+        publishers wait (bounded) for every reader to acknowledge before the process exits.
+        """
+        for pub in self.publishers:
+            if pub.topic_name.startswith(('/rosout', '/parameter_events')):
+                continue
+            if not pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S)):
+                self.get_logger().warning(f'{pub.topic_name}: not every subscriber acknowledged the last messages')
         self.exit_code = exit_code
         self.done = True
 

@@ -2,7 +2,7 @@
 
 Subscribes ``plant/state``, ``road/profile`` and ``plant/body_imu`` (gravity removed with
 ``gravity_m_s2``). Lock-step: once all three inputs stamped t_k are in, the command for t_k.
-Real-time: a 1 kHz steady-clock timer computes the command from the newest inputs and stamps it
+Real-time: from the first plant state on, a 1 kHz steady-clock timer computes the command from the newest inputs and stamps it
 with the stamp of the plant state it used.
 """
 
@@ -47,7 +47,6 @@ class ControllerNode(LoopNodeBase):
             self._road = RoadSample(0.0, 0.0)
             self._accel = 0.0
             self._state_stamp_ns: int | None = None
-            self.steady_timer(self.dt_s, self._tick)
 
     def _on_state(self, msg: JointState) -> None:
         self._put('state', msg, plant_state_from_fields(messages.fields_of(msg))[0])
@@ -63,6 +62,7 @@ class ControllerNode(LoopNodeBase):
             setattr(self, f'_{name}', value)
             if name == 'state':
                 self._state_stamp_ns = messages.stamp_ns_of(msg)
+                self.start_ticking()
             return
         self.sync.put(name, messages.stamp_ns_of(msg), value)
         stamp = self.k * self.dt_ns

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import signal
 import sys
-from typing import Callable, Protocol
+import time
+from types import FrameType
+from typing import Callable
 
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from suspension_ros.core.errors import SuspensionError
 
@@ -15,28 +19,62 @@ from suspension_ros.core.errors import SuspensionError
 EXIT_BAD_PARAMETER = 2
 EXIT_FAILURE = 3
 
+#: Longest a stopping node keeps taking what has already arrived (the recorder's backlog), s.
+DRAIN_LIMIT_S = 5.0
 
-class LoopNode(Protocol):
-    """A node that may finish by itself (lock-step runs of known length)."""
 
-    done: bool
-    exit_code: int
+class _StopRequest:
+    """SIGINT / SIGTERM set a flag; the spin loop sees it within one spin_once timeout.
+
+    rclpy's own handlers shut the context down at once, which drops what a busy node has
+    received but not yet processed (a recorder's backlog) and races with the executor's wait
+    (ros2/rclpy#398); with a flag the node stops between callbacks and can drain first.
+    """
+
+    def __init__(self) -> None:
+        self.signal: int | None = None
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, self._handle)
+
+    def _handle(self, signum: int, frame: FrameType | None) -> None:
+        self.signal = signum
+
+
+def _drain(node: Node, executor: SingleThreadedExecutor) -> None:
+    """Run the callbacks of what already arrived, until nothing new was written for 0.2 s.
+
+    Measured on the monotonic clock: the node's own clock may be sim time, frozen after the run.
+    """
+    progress = getattr(node, 'drain_progress', None)
+    if progress is None:
+        return
+    start = last_change = time.monotonic()
+    count = progress()
+    while rclpy.ok() and time.monotonic() - start < DRAIN_LIMIT_S and time.monotonic() - last_change < 0.2:
+        executor.spin_once(timeout_sec=0.02)
+        if progress() != count:
+            count = progress()
+            last_change = time.monotonic()
 
 
 def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
-    """Create the node, spin it until it is done or shut down, and return the exit code.
+    """Create the node, spin it until it is done or signalled, and return the exit code.
 
-    SIGINT and SIGTERM shut the context down (rclpy's default handlers); ``finally`` destroys the
-    node, which is where nodes that hold files (the recorder) close them.
+    On SIGINT/SIGTERM a node that reports ``drain_progress()`` (the recorder: messages written)
+    first processes what it has already received; ``finally`` destroys the node, which is where
+    nodes that hold files close them.
     """
-    rclpy.init(args=args if args is not None else sys.argv)
+    rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
+    stop = _StopRequest()
     node: Node | None = None
     try:
         node = make_node()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
-        while rclpy.ok() and not getattr(node, 'done', False):
+        while rclpy.ok() and stop.signal is None and not getattr(node, 'done', False):
             executor.spin_once(timeout_sec=0.1)
+        if stop.signal is not None:
+            _drain(node, executor)
         return int(getattr(node, 'exit_code', 0))
     except SuspensionError as exc:
         print(f'{exc}', file=sys.stderr)

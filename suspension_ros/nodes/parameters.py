@@ -3,6 +3,10 @@
 A value the node cannot accept (wrong type, out of range, not one of the choices) becomes a
 :class:`ParameterError` with the same one-line message the offline loader gives, so that the node
 exits with a line naming the parameter, the value and the allowed range instead of a traceback.
+
+Double arrays are declared as ``PARAMETER_DOUBLE_ARRAY``. rclpy applies a descriptor's
+``floating_point_range`` to scalar doubles only, so the element range of an array is stated in
+``additional_constraints`` and enforced by the schema's validation when the group is built.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValu
 from rclpy.node import Node
 
 from suspension_ros.core.errors import ParameterError
-from suspension_ros.core.parameters import ParamSpec, build, specs_of, validate_value
+from suspension_ros.core.parameters import FloatArray, ParamSpec, build, specs_of, validate_value
 
 T = TypeVar('T')
 
@@ -25,6 +29,7 @@ _ROS_TYPES = {
     bool: ParameterType.PARAMETER_BOOL,
     str: ParameterType.PARAMETER_STRING,
     tuple: ParameterType.PARAMETER_STRING_ARRAY,
+    FloatArray: ParameterType.PARAMETER_DOUBLE_ARRAY,
 }
 
 
@@ -38,6 +43,8 @@ def descriptor_of(spec: ParamSpec) -> ParameterDescriptor:
     )
     if spec.choices is not None:
         d.additional_constraints = 'one of: ' + ', '.join(spec.choices)
+    if spec.type is FloatArray and (spec.min is not None or spec.max is not None):
+        d.additional_constraints = spec.range_text()
     if spec.type is float and (spec.min is not None or spec.max is not None):
         d.floating_point_range = [FloatingPointRange(
             from_value=-sys.float_info.max if spec.min is None else float(spec.min),
@@ -54,7 +61,7 @@ def descriptor_of(spec: ParamSpec) -> ParameterDescriptor:
 
 
 def _default_for_ros(spec: ParamSpec) -> Any:
-    return list(spec.default) if spec.type is tuple else spec.default
+    return list(spec.default) if spec.type in (tuple, FloatArray) else spec.default
 
 
 def declare_group(node: Node, cls: type[T]) -> T:
@@ -80,5 +87,8 @@ def declare_group(node: Node, cls: type[T]) -> T:
         value = p.value
         if spec.type is tuple:
             value = tuple(value)
+        elif spec.type is FloatArray:
+            # rclpy returns the default as the list given and an override as array('d').
+            value = tuple(float(v) for v in value)
         values[spec.name] = value
     return build(cls, values, where)

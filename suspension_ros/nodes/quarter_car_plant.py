@@ -62,8 +62,6 @@ class QuarterCarPlantNode(LoopNodeBase):
         want = max(1, self.loop_params.min_state_subscribers)
         if self.pub_state.get_subscription_count() < want:
             missing.append(f'{self.pub_state.topic_name}: {self.pub_state.get_subscription_count()} of {want} subscribers')
-        if self.pub_clock is not None and self.pub_clock.get_subscription_count() < 1:
-            missing.append(f'{CLOCK.name}: no subscriber (road_generator)')
         if self.sub_road.get_publisher_count() < 1:
             missing.append(f'{self.sub_road.topic_name}: no publisher (road_generator)')
         if self.sub_actuator.get_publisher_count() < 1:
@@ -79,7 +77,7 @@ class QuarterCarPlantNode(LoopNodeBase):
             if self.lock_step:
                 self._publish_step()
             else:
-                self.steady_timer(self.dt_s, self._tick)
+                self.start_ticking()
         elif self.steady.now().nanoseconds > self._start_deadline_ns:
             self._start_timer.cancel()
             self.get_logger().error(
