@@ -4,7 +4,8 @@
 #
 # Passive or skyhook: set controller.type below, or override it without editing the file:
 #   suspension-sim config/quarter_car_bump.yaml -p controller:type:=skyhook
-#   ros2 run suspension_ros controller --ros-args --params-file config/quarter_car_bump.yaml -p type:=skyhook
+#   ros2 run suspension_ros controller --ros-args --params-file config/quarter_car_bump.yaml --params-file config/skyhook.yaml
+#   suspension-launch launch/quarter_car.launch.yaml controller:=skyhook
 #
 # Seed 001 gives the vehicle, not the road: its figures show motion starting at about 1.3 s. The bump
 # here (8 cm high, 3 m long at 8 m/s, i.e. a speed hump crossed at 29 km/h) is our choice; it keeps the

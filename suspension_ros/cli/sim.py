@@ -24,7 +24,10 @@ def build_parser() -> argparse.ArgumentParser:
         prog='suspension-sim',
         description='Run a suspension scenario offline and print its ride, road-holding and travel metrics.',
     )
-    parser.add_argument('scenario', type=Path, help='scenario params file (YAML, ROS 2 params-file format)')
+    parser.add_argument(
+        'scenario', type=Path, nargs='+',
+        help='scenario params file(s) (YAML, ROS 2 params-file format); later files win, as with several --params-file',
+    )
     parser.add_argument('--duration', type=float, metavar='S', help='simulated seconds (default: duration_s)')
     parser.add_argument('--bag', type=Path, metavar='DIR', help='write the run to a new rosbag2 bag DIR')
     parser.add_argument(
@@ -63,7 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     metrics = ride_metrics(record)
     if args.json:
         print(json.dumps({
-            'scenario': str(args.scenario),
+            'scenario': [str(p) for p in args.scenario],
             'controller': scenario.controller.type,
             'steps': len(record),
             'time_step_s': scenario.shared.time_step_s,
@@ -72,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
         }, indent=2))
     else:
         label = f'{scenario.controller.type}'
-        print(f'{args.scenario}: {len(record)} steps of {scenario.shared.time_step_s} s')
+        print(f'{scenario.source}: {len(record)} steps of {scenario.shared.time_step_s} s')
         print(format_metrics_table({label: metrics}, None))
         if args.bag is not None:
             print(f'bag: {args.bag}')

@@ -16,7 +16,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Iterable, Sequence
 
 import yaml
 
@@ -231,7 +231,7 @@ def read_sections(path: Path) -> list[tuple[str, dict[str, Any]]]:
 
 
 def load_scenario(
-    path: str | Path | None = None,
+    path: str | Path | Sequence[str | Path] | None = None,
     overrides: Iterable[str] = (),
     namespace: str = '/',
 ) -> Scenario:
@@ -239,8 +239,9 @@ def load_scenario(
 
     Parameters
     ----------
-    path : str or Path or None
-        Params file; None gives the defaults.
+    path : str or Path, a sequence of them, or None
+        Params file(s); several are applied in order, later ones win, as several
+        ``--params-file`` arguments are for a ROS 2 node. None gives the defaults.
     overrides : iterable of str
         ``[node:]name:=value`` items applied after the file, in order (they win).
     namespace : str
@@ -253,18 +254,19 @@ def load_scenario(
     ParameterError
         A value of the wrong type or out of range; the message names file, node, key, range, unit.
     """
-    source = str(path) if path is not None else '<defaults>'
-    sections = read_sections(Path(path)) if path is not None else []
+    paths = [] if path is None else [Path(path)] if isinstance(path, (str, Path)) else [Path(p) for p in path]
+    source = ' + '.join(str(p) for p in paths) or '<defaults>'
+    sections = [(key, params, str(p)) for p in paths for key, params in read_sections(p)]
     ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
     warnings: list[str] = []
     effective: dict[str, dict[str, tuple[Any, str]]] = {node: {} for node in NODE_PARAMS}
     declared = {node: {s.name for s in node_specs(node)} for node in NODE_PARAMS}
 
-    for key, params in sections:
+    for key, params, file in sections:
         matched = [node for node in NODE_PARAMS if pattern_matches(key, f'{ns}/{node}')]
         if not matched:
             warnings.append(
-                f'{source}: section {key!r} matches none of the nodes '
+                f'{file}: section {key!r} matches none of the nodes '
                 f'{", ".join(NODE_PARAMS)} in namespace {ns or "/"}; its keys are not used'
             )
             continue
@@ -272,11 +274,11 @@ def load_scenario(
             users = [node for node in matched if name in declared[node]]
             if not users and not _is_builtin(name):
                 warnings.append(
-                    f'{source}: {key}: {name!r} is not a parameter of '
+                    f'{file}: {key}: {name!r} is not a parameter of '
                     f'{" or ".join(matched)} (unknown key, ignored)'
                 )
             for node in users:
-                effective[node][name] = (value, f'{source}: {key}')
+                effective[node][name] = (value, f'{file}: {key}')
 
     for text in overrides:
         node, name, value = parse_override(text)
