@@ -9,11 +9,14 @@ field metadata holds a :class:`ParamSpec` (type, unit, range, description, read-
 Types follow ROS 2 parameter rules, not Python's: an integer literal such as ``3`` is *not*
 accepted for a float parameter, because a ROS node declared with a float default rejects it at
 declare time; the error says to write ``3.0``. Keeping the offline loader as strict as the nodes
-means a file that runs offline also starts the node graph.
+means a file that runs offline also starts the node graph. The same holds for arrays: a double
+array is written ``[1.0, 2.0]``; ``[1, 2]`` is an integer array to ROS 2 and is rejected with that
+hint.
 """
 
 from __future__ import annotations
 
+import array
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -21,9 +24,19 @@ from typing import Any, Iterator, TypeVar
 
 from suspension_ros.core.errors import ParameterError
 
-ParamValue = float | int | bool | str | tuple[str, ...]
+ParamValue = float | int | bool | str | tuple[str, ...] | tuple[float, ...]
 
 T = TypeVar('T')
+
+
+class FloatArray:
+    """Type marker of a double-array parameter (``ParamSpec.type``); values are tuples of float.
+
+    A separate marker, not ``tuple``, because ``tuple`` already means a string array to every
+    consumer of the schema. :func:`param` picks it for a non-empty default tuple of floats. An empty
+    default is not allowed for a double array: rclpy infers a parameter's type from its default,
+    and an empty list would be declared as a byte array.
+    """
 
 
 @dataclass(frozen=True)
@@ -35,15 +48,16 @@ class ParamSpec:
     name : str
         Parameter name as written in YAML (flat, SI unit in the name where it has one).
     type : type
-        One of ``float``, ``int``, ``bool``, ``str``, or ``tuple`` for a string array.
-    default : float | int | bool | str
+        One of ``float``, ``int``, ``bool``, ``str``, ``tuple`` for a string array, or
+        :class:`FloatArray` for a double array.
+    default : float | int | bool | str | tuple
         Default value.
     unit : str
         SI unit, ``'-'`` for dimensionless or text values.
     description : str
         One line for users (shown in errors, the README and the ROS descriptor).
     min, max : float | None
-        Inclusive bounds for numbers (None: unbounded).
+        Inclusive bounds for numbers, and for every element of a double array (None: unbounded).
     choices : tuple of str | None
         Allowed values of a text parameter.
     read_only : bool
@@ -76,6 +90,10 @@ class ParamSpec:
         lo = '-inf' if self.min is None else f'{self.min:g}'
         hi = 'inf' if self.max is None else f'{self.max:g}'
         unit = '' if self.unit == '-' else f' {self.unit}'
+        if self.type is FloatArray:
+            if self.min is None and self.max is None:
+                return f'a list of floats{unit}'
+            return f'a list of floats, each in [{lo}, {hi}]{unit}'
         return f'[{lo}, {hi}]{unit}'
 
 
@@ -90,10 +108,22 @@ def param(
     read_only: bool = True,
     shared: bool = False,
 ) -> Any:
-    """Declare a dataclass field as a parameter; returns a ``dataclasses.field``."""
+    """Declare a dataclass field as a parameter; returns a ``dataclasses.field``.
+
+    The type is the default's: a tuple of str is a string array, a non-empty tuple of float a
+    double array (:class:`FloatArray`); write float elements as floats (``(0.0, 1.0)``).
+    """
+    kind: type = type(default)
+    if kind is tuple and default and all(type(v) is float for v in default):
+        kind = FloatArray
+    elif kind is tuple and any(type(v) is not str for v in default):
+        raise TypeError(
+            f'param({default!r}): an array default must hold only str (string array) or only float '
+            '(double array, non-empty; write 1.0, not 1)'
+        )
     spec = ParamSpec(
         name='',
-        type=type(default),
+        type=kind,
         default=default,
         unit=unit,
         description=description,
@@ -116,7 +146,37 @@ def specs_of(cls: type) -> tuple[ParamSpec, ...]:
 
 
 def _type_name(t: type) -> str:
-    return {float: 'double', int: 'integer', bool: 'bool', str: 'string', tuple: 'string array'}[t]
+    return {
+        float: 'double', int: 'integer', bool: 'bool', str: 'string', tuple: 'string array',
+        FloatArray: 'double array',
+    }[t]
+
+
+def _validate_float_array(spec: ParamSpec, value: Any, prefix: str) -> tuple[float, ...]:
+    """A list of floats, every element finite and within [min, max]; ints rejected as ROS 2 does."""
+    allowed = f'allowed: {spec.range_text()} ({spec.description})'
+    if not isinstance(value, (list, tuple, array.array)):
+        raise ParameterError(
+            f'{prefix}: expected a double array, got {_article(_type_name_of(value))}; '
+            f'write a list such as [0.0, 1.0]; {allowed}'
+        )
+    items = list(value)
+    bad = [v for v in items if type(v) is not float]
+    if bad:
+        hint = ''
+        if all(type(v) in (int, float) for v in items):
+            ints = ', '.join(str(v) for v in bad)
+            hint = (
+                f' (write every element with a decimal point, e.g. {bad[0]}.0: ROS 2 reads {ints} as '
+                'integers, and a list with an integer is not a double array)'
+            )
+        raise ParameterError(f'{prefix}: expected a double array (a list of floats){hint}; {allowed}')
+    for i, v in enumerate(items):
+        if not math.isfinite(v):
+            raise ParameterError(f'{prefix}: element {i} = {v!r} must be finite; {allowed}')
+        if (spec.min is not None and v < spec.min) or (spec.max is not None and v > spec.max):
+            raise ParameterError(f'{prefix}: element {i} = {v!r} out of range; {allowed}')
+    return tuple(items)
 
 
 def validate_value(spec: ParamSpec, value: Any, where: str) -> ParamValue:
@@ -138,6 +198,8 @@ def validate_value(spec: ParamSpec, value: Any, where: str) -> ParamValue:
     """
     prefix = f'{where}: {spec.name} = {value!r}'
     expected = spec.type
+    if expected is FloatArray:
+        return _validate_float_array(spec, value, prefix)
     if expected is tuple and isinstance(value, (list, tuple)) and all(type(v) is str for v in value):
         return tuple(value)
     # bool is a subclass of int in Python but a distinct ROS parameter type.

@@ -21,6 +21,17 @@ and road rate stay consistent inside the step. RK4 because the loop is fixed-ste
 and the offline run must take identical steps), explicit (each step costs four cheap derivative
 evaluations, well inside a 1 ms budget in Python), fourth-order accurate, and stable up to
 ``omega * dt ~ 2.8``; the wheel-hop mode of a car (~10 Hz) at dt = 1 ms has ``omega * dt ~ 0.06``.
+
+Nonlinear elements (:mod:`suspension_ros.core.elements`, selected by parameters): the linear
+spring and damper terms generalise to::
+
+    F_susp = F_spring(d) + F_damper(v) + F_stops(d, v) + F_friction(v) + F_a,   v = v_s - v_u
+
+with ``F_spring`` linear, tabulated or a polytropic gas spring, ``F_damper`` linear, bilinear
+(rebound/compression) or tabulated, progressive bump stops at both ends of the travel and smoothed
+Coulomb friction. Every element is zero at ``d = 0, v = 0``, so the static equilibrium stays at
+the origin. The choice is made once, at construction: the linear configuration (the default) runs
+the original linear expression, and only a nonlinear one pays for the element calls.
 """
 
 from __future__ import annotations
@@ -30,6 +41,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from suspension_ros.core.elements.selection import (
+    DAMPER_TYPES,
+    SPRING_TYPES,
+    check_elements,
+    make_elements,
+    small_signal_coefficients,
+)
+from suspension_ros.core.elements.springs import static_pressure_pa
 from suspension_ros.core.errors import ParameterError
 from suspension_ros.core.parameters import param
 
@@ -43,7 +62,7 @@ def gravity_param() -> float:
 
 @dataclass(frozen=True)
 class QuarterCarParams:
-    """Quarter-car parameters. Defaults: seed 001 (Nkrumah et al., section 3.4)."""
+    """Quarter-car parameters. Defaults: seed 001 (Nkrumah et al., section 3.4); gas spring: seed 000 Table 1."""
 
     sprung_mass_kg: float = param(300.0, 'kg', 'sprung (body) mass carried by this corner', min=1e-3, max=1e6)
     unsprung_mass_kg: float = param(80.0, 'kg', 'unsprung (wheel, hub, axle share) mass', min=1e-3, max=1e6)
@@ -61,11 +80,95 @@ class QuarterCarParams:
     initial_unsprung_displacement_m: float = param(
         0.0, 'm', 'wheel displacement from static equilibrium at t = 0', min=-10.0, max=10.0
     )
+    # Suspension elements (core/elements). Defaults: linear spring and damper, no stops, no
+    # friction, i.e. the model above; the other defaults only matter once an element is selected.
+    spring_type: str = param(
+        'linear', '-', 'suspension spring: linear (spring_stiffness_n_per_m), tabulated (spring_table_*), '
+        'gas (polytropic air spring, gas_spring_*)', choices=SPRING_TYPES,
+    )
+    spring_table_deflection_m: tuple[float, ...] = param(
+        (-0.1, 0.0, 0.1), 'm', 'tabulated spring: deflection z_s - z_u from static equilibrium, extension '
+        'positive; strictly increasing, contains 0.0', min=-1.0, max=1.0,
+    )
+    spring_table_force_n: tuple[float, ...] = param(
+        (-1720.0, 0.0, 1720.0), 'N', 'tabulated spring: restoring force above the static preload at each '
+        'deflection, sign of the deflection (0.0 at 0.0, non-decreasing); default = 17200 N/m',
+        min=-1e7, max=1e7,
+    )
+    gas_spring_area_m2: float = param(
+        25e-4, 'm^2', 'gas spring effective area A; static pressure P0 = P_atm + m_s g / A (default: seed 000 Table 1)',
+        min=1e-6, max=10.0,
+    )
+    gas_spring_volume_m3: float = param(
+        3.25e-4, 'm^3', 'gas spring volume V0 at static equilibrium (default: seed 000 Table 1)', min=1e-7, max=10.0
+    )
+    gas_spring_polytropic_index: float = param(
+        1.4, '-', 'gas spring polytropic index n (1: isothermal, 1.4: adiabatic air)', min=1.0, max=1.4
+    )
+    atmospheric_pressure_pa: float = param(
+        101325.0, 'Pa', 'ambient (absolute) pressure acting on the gas spring', min=0.0, max=1e6
+    )
+    damper_type: str = param(
+        'linear', '-', 'suspension damper: linear (damping_n_s_per_m), bilinear (damper_rebound/compression_*), '
+        'tabulated (damper_table_*)', choices=DAMPER_TYPES,
+    )
+    damper_rebound_n_s_per_m: float = param(
+        1800.0, 'N*s/m', 'bilinear damper: coefficient in rebound (extension, v_s - v_u > 0)', min=0.0, max=1e8
+    )
+    damper_compression_n_s_per_m: float = param(
+        600.0, 'N*s/m', 'bilinear damper: coefficient in compression (v_s - v_u < 0)', min=0.0, max=1e8
+    )
+    damper_table_velocity_m_s: tuple[float, ...] = param(
+        (-1.0, 0.0, 1.0), 'm/s', 'tabulated damper: deflection rate v_s - v_u, rebound positive; strictly '
+        'increasing, contains 0.0', min=-100.0, max=100.0,
+    )
+    damper_table_force_n: tuple[float, ...] = param(
+        (-1200.0, 0.0, 1200.0), 'N', 'tabulated damper: damping force at each rate, sign of the rate '
+        '(0.0 at 0.0, non-decreasing; linear extrapolation); default = 1200 N*s/m', min=-1e7, max=1e7,
+    )
+    bump_stop: bool = param(False, '-', 'progressive bump stops at both ends of the travel (bump_stop_*)')
+    bump_stop_compression_clearance_m: float = param(
+        0.08, 'm', 'free compression travel from static equilibrium to contact with the bump stop', min=1e-4, max=1.0
+    )
+    bump_stop_rebound_clearance_m: float = param(
+        0.08, 'm', 'free rebound (extension) travel from static equilibrium to contact with the rebound stop',
+        min=1e-4, max=1.0,
+    )
+    bump_stop_stiffness_n_per_m: float = param(
+        1.0e5, 'N/m', 'bump stop linear term k_1 (F = k_1 x + k_3 x^3, x = penetration)', min=0.0, max=1e9
+    )
+    bump_stop_cubic_stiffness_n_per_m3: float = param(
+        1.0e9, 'N/m^3', 'bump stop cubic term k_3 (progressive stiffening)', min=0.0, max=1e15
+    )
+    bump_stop_damping_n_s_per_m: float = param(
+        0.0, 'N*s/m', 'bump stop damping c_bs, reached after bump_stop_damping_depth_m of penetration', min=0.0, max=1e7
+    )
+    bump_stop_damping_depth_m: float = param(
+        0.005, 'm', 'penetration over which the bump stop damping ramps from 0 to c_bs', min=1e-6, max=1.0
+    )
+    friction_n: float = param(
+        0.0, 'N', 'Coulomb friction F_c of the suspension, F = -F_c tanh(v / v_eps) (0: off)', min=0.0, max=1e5
+    )
+    friction_velocity_scale_m_s: float = param(
+        0.01, 'm/s', 'friction smoothing velocity v_eps (keep (F_c / v_eps)(1/m_s + 1/m_u) dt well below 1)',
+        min=1e-5, max=10.0,
+    )
+
+    def check(self, where: str) -> None:
+        """Cross-parameter checks of the selected elements (tables, bump stop law)."""
+        check_elements(self, where)
 
     @property
     def static_tire_load_n(self) -> float:
         """Static tire load W = (m_s + m_u) g, N."""
         return (self.sprung_mass_kg + self.unsprung_mass_kg) * self.gravity_m_s2
+
+    @property
+    def gas_spring_static_pressure_pa(self) -> float:
+        """Absolute gas spring pressure at static equilibrium, P0 = P_atm + m_s g / A, Pa."""
+        return static_pressure_pa(
+            self.sprung_mass_kg, self.gravity_m_s2, self.gas_spring_area_m2, self.atmospheric_pressure_pa
+        )
 
 
 @dataclass(frozen=True)
@@ -103,6 +206,17 @@ class PlantOutputs:
     unsprung_acceleration_m_s2: float
 
 
+@dataclass(frozen=True)
+class ElementForces:
+    """The suspension force on the body split by element, N (z up); they sum to ``suspension_force_n``."""
+
+    spring_n: float
+    damper_n: float
+    bump_stop_n: float
+    friction_n: float
+    actuator_n: float
+
+
 class QuarterCar:
     """The plant. Holds the state; :meth:`step` integrates it over one step of any length.
 
@@ -110,6 +224,11 @@ class QuarterCar:
     ----------
     params : QuarterCarParams
         Validated parameters.
+
+    Attributes
+    ----------
+    elements : SuspensionElements
+        The spring, damper, bump stops and friction the parameters select (core/elements).
     """
 
     def __init__(self, params: QuarterCarParams) -> None:
@@ -130,6 +249,15 @@ class QuarterCar:
         self._held_road = (0.0, 0.0)
         self._held_force = 0.0
         self._held_since_s = 0.0
+        self.elements = make_elements(p)
+        # Pick the force law once: the linear configuration keeps the class's linear _forces (the
+        # hot path is unchanged, bit for bit); any nonlinear element switches this instance to the
+        # element sum.
+        if not self.elements.is_linear:
+            self._spring_force = self.elements.spring.force_n
+            self._damper_force = self.elements.damper.force_n
+            self._extra_forces = self.elements.extra_forces
+            self._forces = self._forces_elements  # type: ignore[method-assign]
 
     @property
     def state(self) -> PlantState:
@@ -150,6 +278,20 @@ class QuarterCar:
     ) -> tuple[float, float]:
         zs, vs, zu, vu = x
         f_susp = -self._ks * (zs - zu) - self._cs * (vs - vu) + fa
+        f_tire = self._w + self._kt * (zr - zu) + self._ct * (vr - vu)
+        if self._lift_off and f_tire < 0.0:
+            f_tire = 0.0
+        return f_susp, f_tire
+
+    def _forces_elements(
+        self, x: tuple[float, float, float, float], zr: float, vr: float, fa: float
+    ) -> tuple[float, float]:
+        zs, vs, zu, vu = x
+        d = zs - zu
+        v = vs - vu
+        f_susp = self._spring_force(d) + self._damper_force(v) + fa
+        for extra in self._extra_forces:
+            f_susp += extra(d, v)
         f_tire = self._w + self._kt * (zr - zu) + self._ct * (vr - vu)
         if self._lift_off and f_tire < 0.0:
             f_tire = 0.0
@@ -177,6 +319,19 @@ class QuarterCar:
             tire_force_n=f_tire,
             body_acceleration_m_s2=f_susp / self._ms,
             unsprung_acceleration_m_s2=(f_tire - f_susp - self._w) / self._mu,
+        )
+
+    def element_forces(self) -> ElementForces:
+        """The suspension force on the body at the current state, split by element (for analysis)."""
+        s = self.state
+        d, v = s.deflection_m, s.deflection_rate_m_s
+        e = self.elements
+        return ElementForces(
+            spring_n=e.spring.force_n(d),
+            damper_n=e.damper.force_n(v),
+            bump_stop_n=e.bump_stops.force_n(d, v) if e.bump_stops is not None else 0.0,
+            friction_n=e.friction.force_n(d, v) if e.friction is not None else 0.0,
+            actuator_n=self._held_force,
         )
 
     def step(self, dt_s: float, road_height_m: float, road_rate_m_s: float, actuator_force_n: float) -> PlantState:
@@ -210,6 +365,12 @@ def linear_state_space(p: QuarterCarParams) -> tuple[np.ndarray, np.ndarray]:
     Derived here from the equations of motion in the module docstring (the matrices printed in
     seed 001, eq. 13 and 19, have sign and placement typos, so they are not used).
 
+    With nonlinear elements this is the linearisation at static equilibrium
+    (:func:`~suspension_ros.core.elements.selection.small_signal_coefficients`): k_s and c_s are
+    the linear coefficients for the linear elements, the small-signal stiffness ``n P0 A^2 / V0``
+    for a gas spring, the mean slope at rest for a table, ``(c_r + c_c) / 2`` for the bilinear
+    damper; bump stops (out of contact at rest) and friction are left out.
+
     Returns
     -------
     A : ndarray, shape (4, 4)
@@ -217,6 +378,8 @@ def linear_state_space(p: QuarterCarParams) -> tuple[np.ndarray, np.ndarray]:
     """
     ms, mu = p.sprung_mass_kg, p.unsprung_mass_kg
     ks, cs = p.spring_stiffness_n_per_m, p.damping_n_s_per_m
+    if p.spring_type != 'linear' or p.damper_type != 'linear':
+        ks, cs = small_signal_coefficients(p)
     kt, ct = p.tire_stiffness_n_per_m, p.tire_damping_n_s_per_m
     a = np.array(
         [

@@ -1,0 +1,125 @@
+"""Build the suspension elements a :class:`~suspension_ros.core.quarter_car.QuarterCarParams` selects.
+
+``spring_type`` (linear | tabulated | gas) and ``damper_type`` (linear | bilinear | tabulated) pick
+one spring and one damper; ``bump_stop`` and ``friction_n > 0`` add the optional elements. All
+of them act between body and wheel, so the suspension force on the body is their sum plus the
+actuator force.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Callable
+
+from suspension_ros.core.elements.bump_stops import BumpStops
+from suspension_ros.core.elements.dampers import BilinearDamper, Damper, LinearDamper, TabulatedDamper
+from suspension_ros.core.elements.friction import CoulombFriction
+from suspension_ros.core.elements.springs import GasSpring, LinearSpring, Spring, TabulatedSpring, static_pressure_pa
+from suspension_ros.core.elements.tables import check_table
+from suspension_ros.core.errors import ParameterError
+
+if TYPE_CHECKING:  # the parameters module imports this one: no import cycle at run time
+    from suspension_ros.core.quarter_car import QuarterCarParams
+
+SPRING_TYPES = ('linear', 'tabulated', 'gas')
+DAMPER_TYPES = ('linear', 'bilinear', 'tabulated')
+
+#: An optional element: force on the body (N) from deflection (m) and deflection rate (m/s).
+ContactForce = Callable[[float, float], float]
+
+
+@dataclass(frozen=True)
+class SuspensionElements:
+    """The elements of one plant; ``bump_stops`` and ``friction`` are None when off."""
+
+    spring: Spring
+    damper: Damper
+    bump_stops: BumpStops | None
+    friction: CoulombFriction | None
+
+    @property
+    def is_linear(self) -> bool:
+        """Linear spring and damper only: the plant can use its original linear fast path."""
+        return (
+            isinstance(self.spring, LinearSpring)
+            and isinstance(self.damper, LinearDamper)
+            and self.bump_stops is None
+            and self.friction is None
+        )
+
+    @property
+    def extra_forces(self) -> tuple[ContactForce, ...]:
+        """``force_n(d, v)`` of the optional elements that are on."""
+        return tuple(e.force_n for e in (self.bump_stops, self.friction) if e is not None)
+
+
+def check_elements(p: QuarterCarParams, where: str) -> None:
+    """Cross-parameter checks of the element selection (tables, bump stop law).
+
+    Raises
+    ------
+    ParameterError
+        A table that breaks a rule of :func:`~suspension_ros.core.elements.tables.check_table`, or
+        bump stops with no stiffness.
+    """
+    if p.spring_type == 'tabulated':
+        check_table(p.spring_table_deflection_m, p.spring_table_force_n,
+                    'spring_table_deflection_m', 'spring_table_force_n', where)
+    if p.damper_type == 'tabulated':
+        check_table(p.damper_table_velocity_m_s, p.damper_table_force_n,
+                    'damper_table_velocity_m_s', 'damper_table_force_n', where)
+    if p.bump_stop and p.bump_stop_stiffness_n_per_m == 0.0 and p.bump_stop_cubic_stiffness_n_per_m3 == 0.0:
+        raise ParameterError(
+            f'{where}: bump_stop is true but bump_stop_stiffness_n_per_m and bump_stop_cubic_stiffness_n_per_m3 '
+            'are both 0.0: the stops would exert no force; give at least one of them a value > 0'
+        )
+
+
+def make_elements(p: QuarterCarParams) -> SuspensionElements:
+    """The spring, damper and optional elements selected by ``p`` (validated with :func:`check_elements`)."""
+    check_elements(p, 'quarter_car_plant')
+    if p.spring_type == 'linear':
+        spring: Spring = LinearSpring(p.spring_stiffness_n_per_m)
+    elif p.spring_type == 'tabulated':
+        spring = TabulatedSpring(p.spring_table_deflection_m, p.spring_table_force_n)
+    elif p.spring_type == 'gas':
+        spring = GasSpring(
+            p.gas_spring_area_m2,
+            p.gas_spring_volume_m3,
+            p.gas_spring_polytropic_index,
+            static_pressure_pa(p.sprung_mass_kg, p.gravity_m_s2, p.gas_spring_area_m2, p.atmospheric_pressure_pa),
+        )
+    else:
+        raise ParameterError(f'quarter_car_plant: spring_type = {p.spring_type!r}: one of {", ".join(SPRING_TYPES)}')
+    if p.damper_type == 'linear':
+        damper: Damper = LinearDamper(p.damping_n_s_per_m)
+    elif p.damper_type == 'bilinear':
+        damper = BilinearDamper(p.damper_rebound_n_s_per_m, p.damper_compression_n_s_per_m)
+    elif p.damper_type == 'tabulated':
+        damper = TabulatedDamper(p.damper_table_velocity_m_s, p.damper_table_force_n)
+    else:
+        raise ParameterError(f'quarter_car_plant: damper_type = {p.damper_type!r}: one of {", ".join(DAMPER_TYPES)}')
+    stops = None
+    if p.bump_stop:
+        stops = BumpStops(
+            p.bump_stop_compression_clearance_m,
+            p.bump_stop_rebound_clearance_m,
+            p.bump_stop_stiffness_n_per_m,
+            p.bump_stop_cubic_stiffness_n_per_m3,
+            p.bump_stop_damping_n_s_per_m,
+            p.bump_stop_damping_depth_m,
+        )
+    friction = CoulombFriction(p.friction_n, p.friction_velocity_scale_m_s) if p.friction_n > 0.0 else None
+    return SuspensionElements(spring, damper, stops, friction)
+
+
+def small_signal_coefficients(p: QuarterCarParams) -> tuple[float, float]:
+    """Suspension stiffness (N/m) and damping (N*s/m) of the model linearised at static equilibrium.
+
+    Spring: k_s (linear), the mean slope of the table at 0 (tabulated), ``n P0 A^2 / V0`` (gas).
+    Damper: c_s (linear), ``(c_r + c_c) / 2`` (bilinear), the mean slope at 0 (tabulated). Bump
+    stops are out of contact at rest and do not enter. Friction is left out: its slope at rest,
+    F_c / v_eps, is an artefact of the smoothing, not a property of dry friction.
+    """
+    e = make_elements(p)
+    return e.spring.small_signal_stiffness_n_per_m(), e.damper.small_signal_damping_n_s_per_m()
