@@ -17,6 +17,7 @@ message definition and type hash embedded, so ``ros2 bag``, Foxglove and ``rosba
 
 from __future__ import annotations
 
+import array
 import struct
 import sys
 import time
@@ -43,6 +44,13 @@ _MSG_CLASSES = {'sensor_msgs/msg/JointState': JointState, 'sensor_msgs/msg/Imu':
 _PEERS = tuple(n for n in NODE_PARAMS if n != 'bag_recorder')
 #: Recorder history: deep enough to absorb a burst while the bag flushes a chunk to disk.
 _RECORDER_DEPTH = 1000
+
+
+def _plain(value: Any) -> Any:
+    """A parameter value as YAML can write it (rclpy gives arrays as array.array or tuples)."""
+    if isinstance(value, (tuple, list, array.array)):
+        return list(value)
+    return value
 
 
 def cdr_stamp_ns(data: bytes) -> int:
@@ -202,8 +210,13 @@ class BagRecorderNode(LoopNodeBase):
     def _write_custom_data(self) -> None:
         if not self._peer_values:
             return
+        # The recorder's own section too, so that the shared values agree when the stored file
+        # is loaded again (load_scenario checks that every node got the same ones).
+        self._peer_values.setdefault('bag_recorder', {
+            s.name: self.get_parameter(s.name).value for s in node_specs('bag_recorder')
+        })
         doc = {
-            f'/**/{name}': {'ros__parameters': {k: list(v) if isinstance(v, tuple) else v for k, v in values.items()}}
+            f'/**/{name}': {'ros__parameters': {k: _plain(v) for k, v in values.items()}}
             for name, values in sorted(self._peer_values.items())
         }
         self.writer.set_custom_data(CUSTOM_SCENARIO_YAML, yaml.safe_dump(doc, sort_keys=False))
