@@ -1,0 +1,29 @@
+"""Errors of the launch-file runner; each message names the file, argument, node or prefix at fault."""
+
+from __future__ import annotations
+
+from suspension_ros.core.errors import SuspensionError
+
+
+class LaunchError(SuspensionError):
+    """Base class of the errors raised while reading or starting a launch file."""
+
+
+class LaunchFileError(LaunchError):
+    """The launch file is unreadable, not in the YAML frontend schema, or uses what we do not support."""
+
+
+class SubstitutionError(LaunchFileError):
+    """A ``$(...)`` substitution is malformed, unknown, or cannot be performed (unset variable ...)."""
+
+
+class LaunchArgumentError(LaunchError):
+    """A ``name:=value`` launch argument is malformed, undeclared, missing or not one of its choices."""
+
+
+class PackageNotFoundError(LaunchError):
+    """No prefix of the ament index holds the package."""
+
+
+class ExecutableNotFoundError(LaunchError):
+    """The package's prefix has no such executable in ``lib/<package>/``."""
