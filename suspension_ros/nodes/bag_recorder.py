@@ -232,7 +232,7 @@ class BagRecorderNode(LoopNodeBase):
         self.writer.close()
         counts = ', '.join(f'{t}: {c}' for t, c in self.counts.items())
         # stderr as well as the logger: after a signal the rclpy context may already be gone.
-        print(f'[bag_recorder] closed {self.bag_path}: {counts}', file=sys.stderr, flush=True)
+        print(f'closed {self.bag_path}: {counts}', file=sys.stderr, flush=True)
         super().destroy_node()
 
 

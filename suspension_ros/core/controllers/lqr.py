@@ -36,7 +36,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import solve_continuous_are
 
 from suspension_ros.core.controllers.base import ControllerInput
 from suspension_ros.core.errors import ParameterError
@@ -115,6 +114,9 @@ def design_lqr(model: QuarterCarModel, weights: LqrWeights) -> LqrDesign:
             'set lqr_force_weight > 0 (1/N^2)'
         )
     try:
+        # Imported here: scipy.linalg costs ~0.1 s at start-up, which every controller node would pay.
+        from scipy.linalg import solve_continuous_are
+
         x = solve_continuous_are(a, b, q, r, s=n)
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise ParameterError(f'controller: LQR weights {weights}: no stabilising Riccati solution ({exc})') from exc
