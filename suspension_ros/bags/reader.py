@@ -307,7 +307,8 @@ def read_run_bag(
     Returns
     -------
     RunRecord
-        One row per stamp that every topic carries, in stamp order; ``time_s`` = stamp / 1e9.
+        Lock-step bag: one row per stamp that every topic carries, in stamp order; real-time bag:
+        one row per plant state, the other topics' newest samples held. ``time_s`` = stamp / 1e9.
         ``label`` is the bag path; ``extra`` holds ``dropped_rows`` (stamps some topic lacks),
         ``namespace``, the topic of each role (``topic.<role>``), ``gravity_source`` and, if
         any, ``duplicate_stamps``, ``padded_messages``, ``source`` and ``scenario_yaml``.
@@ -418,8 +419,16 @@ def _read(
     return record
 
 
+#: An exact join on stamps is used when it keeps at least this fraction of the plant states.
+EXACT_JOIN_MIN_FRACTION = 0.9
+
+
 def _join(path: Path, columns: dict[str, _Columns], resolved: dict[str, str]) -> tuple[RunRecord, int, int]:
-    """Inner join of the roles on stamp: (record, rows dropped, duplicate stamps ignored).
+    """Join the roles into rows: (record, rows dropped, duplicate stamps ignored).
+
+    Lock-step bags (every topic stamped t_k) are joined exactly on stamps; real-time bags (node
+    clocks) on the plant-state timeline, each topic's newest sample held (``extra['join']`` says
+    which).
 
     A stamp that a topic carries twice (a republished message) keeps its first message.
     """
@@ -435,16 +444,26 @@ def _join(path: Path, columns: dict[str, _Columns], resolved: dict[str, str]) ->
         unique[role] = (u, first)
     common = functools.reduce(np.intersect1d, (u for u, _ in unique.values()))
     every = functools.reduce(np.union1d, (u for u, _ in unique.values()))
-    if common.size == 0:
-        raise BagError(
-            f'{path}: no stamp is shared by all loop topics ({", ".join(resolved.values())}); rows are '
-            'joined on exact header stamps as the lock-step mode writes them'
-        )
-    record = RunRecord.empty(int(common.size))
-    record.time_s = common / NS_PER_S
-    for role, (u, first) in unique.items():
-        rows = first[np.searchsorted(u, common)]
+    plant_stamps = unique['plant_state'][0]
+    if common.size >= EXACT_JOIN_MIN_FRACTION * plant_stamps.size:
+        # Lock-step: every topic carries the stamp of its step.
+        rows_of = {role: first[np.searchsorted(u, common)] for role, (u, first) in unique.items()}
+        timeline, join = common, 'exact'
+    else:
+        # Real time: each node stamps with its own clock. Hold every topic's newest sample at each
+        # plant state (zero-order hold, what the nodes themselves do); rows before every topic
+        # has a sample are dropped.
+        start = max(u[0] for u, _ in unique.values())
+        timeline = plant_stamps[plant_stamps >= start]
+        if timeline.size == 0:
+            raise BagError(f'{path}: the loop topics ({", ".join(resolved.values())}) never overlap in time')
+        rows_of = {role: first[np.searchsorted(u, timeline, side='right') - 1] for role, (u, first) in unique.items()}
+        join = 'hold'
+    record = RunRecord.empty(int(timeline.size))
+    record.time_s = timeline / NS_PER_S
+    for role, rows in rows_of.items():
         for channel, values in zip(ROLE_CHANNELS[role], columns[role].values):
             target = 'body_acceleration_m_s2' if channel == 'imu_specific_force_z' else channel
             setattr(record, target, np.frombuffer(values, dtype=np.float64)[rows].copy())
-    return record, int(every.size - common.size), int(duplicates)
+    record.extra['join'] = join
+    return record, int(every.size - timeline.size) if join == 'exact' else int(plant_stamps.size - timeline.size), int(duplicates)
