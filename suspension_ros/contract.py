@@ -11,7 +11,8 @@ whole corner; only ``/clock`` is absolute.
 | ``plant/state`` | sensor_msgs/JointState | ``sprung``, ``unsprung``: position (m from static equilibrium), velocity (m/s); effort = suspension force on the body (N, dynamic, actuator included), tire contact force (N, total, 0 airborne) |
 | ``plant/body_imu`` | sensor_msgs/Imu | linear_acceleration.z = body specific force (m/s^2, gravity *included* as an accelerometer reads it, REP 145) |
 | ``controller/command`` | sensor_msgs/JointState | ``actuator``: effort = demanded force (N), position = velocity = 0 |
-| ``actuator/state`` | sensor_msgs/JointState | one entry per channel (``force``, ``demand``, ...): position = value (N for forces), velocity = effort = 0 |
+| ``actuator/state`` | sensor_msgs/JointState | one entry per channel (``force``, ``demand``, then the model's own, SI unit in the name): position = value, velocity = effort = 0 |
+| ``actuator/pressure/<chamber>`` | sensor_msgs/FluidPressure | absolute chamber pressure (Pa), one topic per chamber of a pneumatic or hydraulic actuator |
 | ``/clock`` | rosgraph_msgs/Clock | lock-step only, published by the plant |
 
 Every array of a JointState is filled (never left empty): rclpy pads an empty trailing float64[]
@@ -119,11 +120,25 @@ def command_from_fields(f: JointStateFields) -> float:
 
 
 def actuator_fields(output: ActuatorOutput) -> JointStateFields:
-    return JointStateFields(('force', 'demand'), (output.force_n, output.demand_n), (0.0, 0.0), (0.0, 0.0))
+    """``force``, ``demand`` and the model's own channels, each value in ``position``."""
+    names = ('force', 'demand') + tuple(name for name, _ in output.channels)
+    values = (output.force_n, output.demand_n) + tuple(value for _, value in output.channels)
+    zeros = (0.0,) * len(names)
+    return JointStateFields(names, values, zeros, zeros)
 
 
 def actuator_from_fields(f: JointStateFields) -> ActuatorOutput:
-    return ActuatorOutput(f.value('force', 'position'), f.value('demand', 'position'))
+    channels = tuple((n, v) for n, v in zip(f.name, f.position) if n not in ('force', 'demand'))
+    return ActuatorOutput(f.value('force', 'position'), f.value('demand', 'position'), channels)
+
+
+#: Message type of the chamber pressure topics.
+FLUID_PRESSURE_TYPE = 'sensor_msgs/msg/FluidPressure'
+
+
+def pressure_topic(chamber: str) -> Topic:
+    """``actuator/pressure/<chamber>``: sensor_msgs/FluidPressure, absolute Pa, frame_id = chamber."""
+    return Topic(f'actuator/pressure/{chamber}', FLUID_PRESSURE_TYPE)
 
 
 def imu_specific_force_z(body_acceleration_m_s2: float, gravity_m_s2: float) -> float:

@@ -1,6 +1,7 @@
 """``actuator``: turns the demanded force into the achieved one; publishes ``actuator/state``.
 
-Subscribes ``controller/command`` and ``plant/state`` (the stroke and stroke rate that
+Publishes ``actuator/pressure/<chamber>`` (FluidPressure, absolute Pa) for each chamber of a
+pneumatic or hydraulic model. Subscribes ``controller/command`` and ``plant/state`` (the stroke and stroke rate that
 pneumatic, hydraulic and semi-active models need). Lock-step: once the command and state
 stamped t_k are in, advance over [t_k, t_k+1] and publish the force, stamped t_k.
 Real-time: from the first plant state on, a 1 kHz steady-clock timer advances on the newest command; the output keeps the
@@ -11,12 +12,13 @@ from __future__ import annotations
 
 import sys
 
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import FluidPressure, JointState
 
 from suspension_ros.contract import (
     ACTUATOR_STATE, CONTROLLER_COMMAND, PLANT_STATE, actuator_fields, command_from_fields, plant_state_from_fields,
+    pressure_topic,
 )
-from suspension_ros.core.actuators import ActuatorParams, make_actuator
+from suspension_ros.core.actuators import ActuatorOutput, ActuatorParams, make_actuator
 from suspension_ros.core.quarter_car import PlantState
 from suspension_ros.nodes import messages
 from suspension_ros.nodes.base import LoopNodeBase
@@ -33,6 +35,10 @@ class ActuatorNode(LoopNodeBase):
         self.params = declare_group(self, ActuatorParams)
         self.model = make_actuator(self.params)
         self.pub = self.create_publisher(JointState, ACTUATOR_STATE.name, self.qos)
+        self.pub_pressure = {
+            chamber: self.create_publisher(FluidPressure, pressure_topic(chamber).name, self.qos)
+            for chamber in self.model.chambers
+        }
         self.create_subscription(JointState, CONTROLLER_COMMAND.name, self._on_command, self.qos)
         self.create_subscription(JointState, PLANT_STATE.name, self._on_state, self.qos)
         self.k = 0
@@ -68,10 +74,15 @@ class ActuatorNode(LoopNodeBase):
         if inputs is None or self.done:
             return
         out = self.model.step(self.dt_s, inputs['command'], inputs['state'])
-        self.pub.publish(messages.joint_state(actuator_fields(out), stamp))
+        self._publish(out, stamp)
         if self.last_step(self.k):
             self.finish()
         self.k += 1
+
+    def _publish(self, out: ActuatorOutput, stamp_ns: int) -> None:
+        self.pub.publish(messages.joint_state(actuator_fields(out), stamp_ns))
+        for chamber, pressure in out.pressures_pa:
+            self.pub_pressure[chamber].publish(messages.fluid_pressure(pressure, stamp_ns, chamber))
 
     def _tick(self) -> None:
         now = self.steady.now().nanoseconds
@@ -80,7 +91,7 @@ class ActuatorNode(LoopNodeBase):
         out = self.model.step(h, self._demand_n, self._state)
         # Stamped like the command it executed, i.e. with the plant state the force answers.
         stamp = self.now_ns() if self._command_stamp_ns is None else self._command_stamp_ns
-        self.pub.publish(messages.joint_state(actuator_fields(out), stamp))
+        self._publish(out, stamp)
         self.k += 1
         if self.last_step(self.k - 1):
             self.finish()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from builtin_interfaces.msg import Time
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import FluidPressure, Imu, JointState
 
 from suspension_ros.contract import JointStateFields, joint_state_fields
 
@@ -52,3 +52,12 @@ def imu(specific_force_z_m_s2: float, stamp_ns: int, frame_id: str) -> Imu:
 
 def clock(stamp_ns: int) -> Clock:
     return Clock(clock=time_msg(stamp_ns))
+
+
+def fluid_pressure(pressure_pa: float, stamp_ns: int, chamber: str) -> FluidPressure:
+    """Absolute chamber pressure; variance unknown (0), frame_id names the chamber."""
+    msg = FluidPressure()
+    msg.header.stamp = time_msg(stamp_ns)
+    msg.header.frame_id = chamber
+    msg.fluid_pressure = pressure_pa
+    return msg

@@ -10,17 +10,39 @@ from suspension_ros.core.quarter_car import PlantState
 
 @dataclass(frozen=True)
 class ActuatorOutput:
-    """What the actuator reports for one step: achieved and (saturated) demanded force, N."""
+    """What the actuator reports for one step.
+
+    Attributes
+    ----------
+    force_n : float
+        Achieved force over the step, N (positive pushes body and wheel apart).
+    demand_n : float
+        The (saturated) demand it worked to, N.
+    channels : tuple of (str, float)
+        Model-specific named states, SI units in the names (``('spool_position', 0.3)``,
+        ``('mass_flow_kg_s', 1e-3)``, ``('damping_n_s_per_m', 900.0)``); published as extra
+        entries of ``actuator/state``.
+    pressures_pa : tuple of (str, float)
+        Chamber name and absolute pressure, Pa (``('air', 7e5)``, ``('a', ...), ('b', ...)``);
+        published as sensor_msgs/FluidPressure on ``actuator/pressure/<chamber>``.
+    """
 
     force_n: float
     demand_n: float
+    channels: tuple[tuple[str, float], ...] = ()
+    pressures_pa: tuple[tuple[str, float], ...] = ()
 
 
 class Actuator(Protocol):
     """An actuator: advances over one step on a held demand and returns the force it applies.
 
+    ``chambers`` names the pressure chambers the model reports (empty for force actuators and
+    dampers); the actuator node creates one FluidPressure publisher per chamber from it.
+
     ``state`` is the plant state at the start of the step (stroke and stroke rate for models
     whose force depends on them: dampers, gas springs, cylinders).
     """
+
+    chambers: tuple[str, ...]
 
     def step(self, dt_s: float, demand_n: float, state: PlantState) -> ActuatorOutput: ...

@@ -25,6 +25,8 @@ if TYPE_CHECKING:
 class IdealActuator:
     """First-order lag with saturation and rate limit; state is the achieved force (N)."""
 
+    chambers: tuple[str, ...] = ()
+
     def __init__(self, params: 'ActuatorParams') -> None:
         self.params = params
         self._force_n = 0.0

@@ -48,6 +48,8 @@ COMMAND_MODES = ('force', 'damping_coefficient')
 class SemiActiveDamper:
     """Variable damper; state: the damping coefficient c (N*s/m)."""
 
+    chambers: tuple[str, ...] = ()
+
     def __init__(self, params: 'ActuatorParams') -> None:
         if params.command_mode not in COMMAND_MODES:
             raise ParameterError(
