@@ -32,6 +32,7 @@ FAMILIES = {
     'swept_sine.yaml': 'swept sine road',
     'nonlinear_elements.yaml': 'gas spring, bilinear damper, bump stops, friction',
     'tabulated_damper.yaml': 'tabulated damper',
+    'csv_road.yaml': 'road read from a CSV file',
 }
 
 SHORT = {
@@ -42,7 +43,10 @@ SHORT = {
 
 @pytest.mark.parametrize('name', sorted(FAMILIES), ids=lambda n: n.removesuffix('.yaml'))
 def test_family_runs_in_the_graph_as_offline(name: str, tmp_path: Path) -> None:
-    scenario = write_scenario(tmp_path / name, SHORT, base=CONFIG / name)
+    changes = dict(SHORT)
+    if name == 'csv_road.yaml':  # the nodes resolve csv_path against their working directory
+        changes['/**/road_generator'] = {**SHORT['/**/road_generator'], 'csv_path': str(CONFIG / 'roads' / 'example_profile.csv')}
+    scenario = write_scenario(tmp_path / name, changes, base=CONFIG / name)
     loaded = load_scenario(scenario)
     assert loaded.warnings == (), loaded.warnings
     run_graph(tmp_path / 'logs', scenario, tmp_path / 'bag')
