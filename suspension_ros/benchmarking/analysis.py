@@ -1,0 +1,302 @@
+"""Turn what one run left (bag, monitor records, plant log, CPU samples) into the benchmark numbers.
+
+No rclpy: the bag is read with rosbags (raw, no deserialisation), the monitor's records from its
+``.npz`` file. All times are integer nanoseconds of the system clock (CLOCK_REALTIME), which is
+what the nodes' ROS clock reads in real time, what the recorder logs, what DDS timestamps carry
+and what rcutils prints in its console lines; so stamps and arrival times are comparable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rosbags.rosbag2 import Reader
+
+from suspension_ros import contract
+from suspension_ros.benchmarking.processes import ChildResult, MachineSamples
+from suspension_ros.benchmarking.stats import (
+    NS_PER_S, achieved_rate_hz, cdr_stamp_ns, cpu_percent, cpu_seconds_between, first_answer_latency_ns,
+    first_answers, in_window, machine_busy_cores, stage_latencies_ns, parse_ros_log_line, period_stats, sequence_loss, sequence_rate_hz, summary_ms,
+)
+
+#: Topic -> the node that publishes it.
+PUBLISHER = {
+    contract.ROAD_PROFILE.name: 'road_generator',
+    contract.PLANT_STATE.name: 'quarter_car_plant',
+    contract.BODY_IMU.name: 'quarter_car_plant',
+    contract.CONTROLLER_COMMAND.name: 'controller',
+    contract.ACTUATOR_STATE.name: 'actuator',
+}
+#: Topics whose real-time header stamp is the publisher's clock at its tick. The command and the
+#: actuator state carry the stamp of the plant state they answer, so their own timing is seen only
+#: in when they arrive (recorder) or when DDS sent them (monitor).
+OWN_STAMP_TOPICS = (contract.ROAD_PROFILE.name, contract.PLANT_STATE.name, contract.BODY_IMU.name)
+PLANT = contract.PLANT_STATE.name
+COMMAND = contract.CONTROLLER_COMMAND.name
+ANSWER = contract.ACTUATOR_STATE.name
+
+
+@dataclass(frozen=True)
+class Stream:
+    """One topic as an observer saw it; arrays in reception order, ns."""
+
+    arrival: np.ndarray          # recorder: log time (its callback); monitor: DDS received_timestamp
+    stamp: np.ndarray            # header stamp
+    source: np.ndarray | None = None    # monitor: DDS source_timestamp (publisher's write)
+    seq: np.ndarray | None = None       # monitor: DDS publication sequence number
+    callback: np.ndarray | None = None  # monitor: when its callback ran
+
+
+def read_bag_streams(path: Path) -> dict[str, Stream]:
+    """Log times and header stamps per topic (relative names) of a bag, read raw."""
+    rows: dict[str, list[tuple[int, int]]] = {}
+    with Reader(path) as reader:
+        for connection, log_time, raw in reader.messages():
+            rows.setdefault(connection.topic.lstrip('/'), []).append((log_time, cdr_stamp_ns(raw)))
+    out = {}
+    for topic, r in rows.items():
+        a = np.array(r, dtype=np.int64)
+        out[topic] = Stream(arrival=a[:, 0], stamp=a[:, 1])
+    return out
+
+
+def read_monitor_streams(path: Path) -> dict[str, Stream]:
+    """The monitor's records per topic (see :mod:`suspension_ros.benchmarking.monitor`)."""
+    with np.load(path) as data:
+        records, topics, columns = data['records'], [str(t) for t in data['topics']], [str(c) for c in data['columns']]
+    col = {c: records[:, i] for i, c in enumerate(columns)}
+    out = {}
+    for i, topic in enumerate(topics):
+        m = col['topic'] == i
+        out[topic] = Stream(
+            arrival=col['received'][m], stamp=col['stamp'][m], source=col['source'][m],
+            seq=col['seq'][m], callback=col['callback'][m],
+        )
+    return out
+
+
+def plant_loop_times(log_path: Path) -> tuple[int | None, int | None]:
+    """System-clock times of the plant's 'peers matched; starting' and 'run complete' log lines."""
+    start = end = None
+    for line in log_path.read_text(errors='replace').splitlines():
+        parsed = parse_ros_log_line(line)
+        if parsed is None or parsed[2] != 'quarter_car_plant':
+            continue
+        if parsed[3].startswith('peers matched; starting'):
+            start = parsed[1]
+        elif parsed[3].startswith('run complete'):
+            end = parsed[1]
+    return start, end
+
+
+def _stats_dict(times: np.ndarray) -> dict[str, float]:
+    return period_stats(times).as_dict()
+
+
+def machine_load(children: list[ChildResult], machine: MachineSamples | None, start_ns: int, end_ns: int) -> dict[str, Any]:
+    """Cores kept busy over a window: by the whole machine, by the children, by everything else."""
+    ours = sum(
+        cpu_seconds_between(c.sample_times_ns, c.sample_cpu_s, max(start_ns, c.start_ns), min(end_ns, c.end_ns))
+        for c in children if min(end_ns, c.end_ns) > max(start_ns, c.start_ns)
+    ) * NS_PER_S / (end_ns - start_ns)
+    out: dict[str, Any] = {'ours_cores': ours}
+    if machine is not None:
+        busy = machine_busy_cores(machine.times_ns, machine.busy, machine.total, machine.ncpu, start_ns, end_ns)
+        out.update(ncpu=machine.ncpu, machine_cores=busy, other_cores=busy - ours)
+    return out
+
+
+def plant_rate_to_exit(children: list[ChildResult], steps: int) -> dict[str, Any]:
+    """Real-time plant rate without an observer: N / (its 'peers matched; starting' line -> its exit).
+
+    A slight underestimate: the span includes the plant's shutdown (destroy, rclpy shutdown).
+    """
+    plant = next(c for c in children if c.name == 'quarter_car_plant')
+    start, _ = plant_loop_times(plant.log_path)
+    if start is None or plant.end_ns <= start or plant.signalled or plant.returncode != 0:
+        return {}
+    return {'rate_hz': steps * NS_PER_S / (plant.end_ns - start), 'start_ns': start, 'end_ns': plant.end_ns}
+
+
+def analyze_real_time_unobserved(
+    children: list[ChildResult], steps: int, machine: MachineSamples | None = None
+) -> dict[str, Any]:
+    """A real-time run with no observer: the plant's rate from its log and exit, CPU per process."""
+    plant = plant_rate_to_exit(children, steps)
+    if not plant:
+        raise ValueError("no 'peers matched; starting' line from the plant")
+    w0, w1 = plant['start_ns'], plant['end_ns']
+    return {
+        'observer': None,
+        'steps': steps,
+        'loop_window_s': (w1 - w0) / NS_PER_S,
+        'plant_rate_to_exit_hz': plant['rate_hz'],
+        'cpu': cpu_table(children, {c.name: (w0, min(w1, c.end_ns)) for c in children}),
+        'machine': machine_load(children, machine, w0, w1),
+    }
+
+
+def analyze_real_time(
+    streams: dict[str, Stream], observer: str, steps: int, children: list[ChildResult],
+    machine: MachineSamples | None = None,
+) -> dict[str, Any]:
+    """Rate, jitter, loss and latency of a real-time run as one observer saw it, plus CPU per process.
+
+    Parameters
+    ----------
+    streams : per topic, from :func:`read_bag_streams` (``observer='recorder'``) or
+        :func:`read_monitor_streams` (``observer='monitor'``).
+    steps : N, the messages every publisher sends (each real-time node publishes once per tick and
+        stops after N ticks).
+    """
+    if PLANT not in streams or streams[PLANT].stamp.size < 2:
+        raise ValueError(f'{observer}: fewer than 2 messages on {PLANT}; the loop did not run')
+    plant_stamps = streams[PLANT].stamp
+    w0, w1 = int(plant_stamps.min()), int(plant_stamps.max())
+    monitor = observer == 'monitor'
+    topics: dict[str, Any] = {}
+    spans: dict[str, tuple[int, int]] = {}
+    for topic, node in PUBLISHER.items():
+        s = streams.get(topic)
+        if s is None or s.arrival.size == 0:
+            topics[topic] = {'node': node, 'published': steps, 'received': 0}
+            continue
+        if monitor:
+            times, basis = s.source, 'DDS source timestamp (publisher write)'
+        elif topic in OWN_STAMP_TOPICS:
+            times, basis = s.stamp, 'header stamp (publisher clock)'
+        else:
+            times, basis = s.arrival, 'arrival at recorder (its callback)'
+        m = in_window(times, w0, w1)
+        t = times[m]
+        if t.size:
+            spans[node] = (int(t.min()), int(t.max())) if node not in spans else spans[node]
+        entry: dict[str, Any] = {
+            'node': node, 'published': steps, 'received': int(s.arrival.size),
+            'timing_basis': basis, 'in_window': int(t.size), 'period': _stats_dict(t),
+        }
+        if monitor:
+            loss = sequence_loss(s.seq, steps)
+            entry['loss'] = loss.as_dict()
+            entry['lost'] = loss.lost_in_run
+            entry['loss_method'] = 'DDS publication sequence numbers: gaps + missing at the end (exact)'
+            entry['rate_hz'] = sequence_rate_hz(s.seq[m], t)
+        else:
+            entry['lost'] = steps - int(s.arrival.size)
+            entry['loss_method'] = (
+                'published N - recorded: exact count missing from the bag, whatever the cause (sent before '
+                'the recorder matched, lost in transit, dropped at exit); the monitor run splits them'
+            )
+            entry['rate_hz'] = achieved_rate_hz(t)
+        topics[topic] = entry
+
+    answer = streams.get(ANSWER)
+    latency: dict[str, Any] = {'questions': int(plant_stamps.size)}
+    if answer is not None and answer.arrival.size:
+        lat, repeats = first_answer_latency_ns(answer.arrival, answer.stamp, plant_stamps)
+        latency.update(summary_ms(lat).as_dict())
+        latency.update(answered=int(lat.size), repeats=repeats)
+        latency['basis'] = (
+            'DDS received_timestamp at the monitor - plant stamp' if monitor
+            else 'recorder log time (its callback) - plant stamp'
+        )
+        if monitor and answer.callback is not None:
+            cb, _ = first_answer_latency_ns(answer.callback, answer.stamp, plant_stamps)
+            latency['callback'] = summary_ms(cb).as_dict()
+        command = streams.get(COMMAND)
+        if command is not None and command.arrival.size:
+            # Where the time goes: plant stamp -> first command (controller), -> first force (actuator).
+            # Monitor: DDS source timestamps (when each node published); recorder: its arrival times.
+            c_times, a_times = (command.source, answer.source) if monitor else (command.arrival, answer.arrival)
+            s1, t1, _ = first_answers(c_times, command.stamp, plant_stamps)
+            s2, t2, _ = first_answers(a_times, answer.stamp, plant_stamps)
+            to_cmd, cmd_to_force = stage_latencies_ns((s1, t1), (s2, t2))
+            latency['stages'] = {
+                'basis': 'DDS source timestamps (publish times)' if monitor else 'arrival at the recorder',
+                'state_to_command': summary_ms(to_cmd).as_dict(),
+                'command_to_force': summary_ms(cmd_to_force).as_dict(),
+            }
+    out = {
+        'observer': observer,
+        'steps': steps,
+        'loop_window_s': (w1 - w0) / NS_PER_S,
+        'topics': topics,
+        'latency': latency,
+        'cpu': cpu_table(children, {**{c.name: (w0, w1) for c in children}, **spans}),
+        'machine': machine_load(children, machine, w0, w1),
+        'plant_rate_to_exit_hz': plant_rate_to_exit(children, steps).get('rate_hz', float('nan')),
+    }
+    return out
+
+
+def recorder_vs_monitor(recorder: dict[str, Stream], monitor: dict[str, Stream]) -> dict[str, dict[str, int]]:
+    """Per topic: messages the monitor received that the recorder did not, matched on header stamps.
+
+    Stamps increase along each stream (the command and the force repeat the stamp of the plant
+    state they answer, hence counted as a multiset). ``before_recorder``: monitor messages stamped
+    before the recorder's first one (sent before the recorder matched); ``missing_in_run``: for the
+    stamps from the recorder's first to its last, how many more the monitor has.
+    """
+    out = {}
+    for topic, r in recorder.items():
+        m = monitor.get(topic)
+        if m is None or r.stamp.size == 0:
+            continue
+        lo, hi = int(r.stamp.min()), int(r.stamp.max())
+        ms, mc = np.unique(m.stamp[in_window(m.stamp, lo, hi)], return_counts=True)
+        rs, rc = np.unique(r.stamp, return_counts=True)
+        have = dict(zip(rs.tolist(), rc.tolist()))
+        missing = sum(max(0, c - have.get(st, 0)) for st, c in zip(ms.tolist(), mc.tolist()))
+        out[topic] = {
+            'recorder': int(r.stamp.size),
+            'monitor': int(m.stamp.size),
+            'before_recorder': int(np.sum(m.stamp < lo)),
+            'missing_in_run': int(missing),
+        }
+    return out
+
+
+def cpu_table(children: list[ChildResult], windows: dict[str, tuple[int, int]]) -> dict[str, Any]:
+    """Per child: CPU % of one core over its window, total CPU s (rusage) and process wall time."""
+    table = {}
+    for c in children:
+        w0, w1 = windows.get(c.name, (c.start_ns, c.end_ns))
+        table[c.name] = {
+            'percent': cpu_percent(c.sample_times_ns, c.sample_cpu_s, w0, w1),
+            'window_s': (w1 - w0) / NS_PER_S,
+            'cpu_s_total': c.cpu_s,
+            'wall_s_total': c.wall_s,
+            'returncode': c.returncode,
+        }
+    return table
+
+
+def analyze_lock_step(
+    children: list[ChildResult], steps: int, bag: dict[str, Stream] | None, machine: MachineSamples | None = None
+) -> dict[str, Any]:
+    """Steps per second of a lock-step run, CPU per process over the loop, and the recorder's counts."""
+    plant = next(c for c in children if c.name == 'quarter_car_plant')
+    start, end = plant_loop_times(plant.log_path)
+    basis = "plant log lines 'peers matched; starting' to 'run complete' (rcutils console time)"
+    if start is None or end is None:
+        start, end, basis = plant.start_ns, plant.end_ns, 'plant process start to exit (log lines missing)'
+    loop_s = (end - start) / NS_PER_S
+    out: dict[str, Any] = {
+        'steps': steps,
+        'loop_wall_s': loop_s,
+        'steps_per_s': steps / loop_s if loop_s > 0 else float('nan'),
+        'timing_basis': basis,
+        'plant_process_wall_s': plant.wall_s,
+        'cpu': cpu_table(children, {c.name: (start, end) for c in children}),
+        'machine': machine_load(children, machine, start, end),
+    }
+    for name, entry in out['cpu'].items():
+        child = next(c for c in children if c.name == name)
+        used = cpu_seconds_between(child.sample_times_ns, child.sample_cpu_s, start, end)
+        entry['cpu_ms_per_step'] = 1e3 * used / steps
+    if bag is not None:
+        out['recorded'] = {topic: int(s.arrival.size) for topic, s in sorted(bag.items())}
+    return out
