@@ -29,10 +29,10 @@ from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import Imu, JointState
+from sensor_msgs.msg import FluidPressure, Imu, JointState
 
 from suspension_ros.bags import CUSTOM_GRAVITY, CUSTOM_SCENARIO_YAML, CUSTOM_STATIC_TIRE_LOAD, add_topic_connection, open_bag_writer
-from suspension_ros.contract import CLOCK, LOOP_TOPICS, PLANT_STATE
+from suspension_ros.contract import CLOCK, FLUID_PRESSURE_TYPE, LOOP_TOPICS, PLANT_STATE, pressure_topic
 from suspension_ros.core.scenario import NODE_PARAMS, RecorderParams, node_specs
 from suspension_ros.nodes.base import LoopNodeBase
 from suspension_ros.core.errors import ParameterError
@@ -40,7 +40,27 @@ from suspension_ros.nodes.entry import run_node
 from suspension_ros.nodes.parameters import declare_group
 
 _KNOWN_TYPES = {t.name: t.msgtype for t in LOOP_TOPICS + (CLOCK,)}
-_MSG_CLASSES = {'sensor_msgs/msg/JointState': JointState, 'sensor_msgs/msg/Imu': Imu, 'rosgraph_msgs/msg/Clock': Clock}
+_MSG_CLASSES = {
+    'sensor_msgs/msg/JointState': JointState, 'sensor_msgs/msg/Imu': Imu, 'rosgraph_msgs/msg/Clock': Clock,
+    FLUID_PRESSURE_TYPE: FluidPressure,
+}
+#: ``actuator/pressure/<chamber>`` (one topic per chamber the actuator model names).
+_PRESSURE_PREFIX = pressure_topic('').name
+
+
+def topic_type(name: str) -> str | None:
+    """Message type of a recordable topic: a loop topic, /clock, or ``actuator/pressure/<chamber>``.
+
+    Returns None for any other name. A leading ``/`` is ignored (absolute names of the root namespace).
+    """
+    bare = name.lstrip('/')
+    known = _KNOWN_TYPES.get(name) or _KNOWN_TYPES.get(bare)
+    if known is not None:
+        return known
+    chamber = bare[len(_PRESSURE_PREFIX):] if bare.startswith(_PRESSURE_PREFIX) else ''
+    if chamber and '/' not in chamber:
+        return FLUID_PRESSURE_TYPE
+    return None
 _PEERS = tuple(n for n in NODE_PARAMS if n != 'bag_recorder')
 #: Recorder history: deep enough to absorb a burst while the bag flushes a chunk to disk.
 _RECORDER_DEPTH = 1000
@@ -82,11 +102,11 @@ class BagRecorderNode(LoopNodeBase):
         self.subs = []
         wanted = []
         for name in self.params.topics:
-            msgtype = _KNOWN_TYPES.get(name) or _KNOWN_TYPES.get(name.lstrip('/'))
+            msgtype = topic_type(name)
             if msgtype is None:
                 raise ParameterError(
                     f'{self.get_fully_qualified_name()}: topics: {name!r} is not a loop topic; '
-                    f'known: {", ".join(_KNOWN_TYPES)}'
+                    f'known: {", ".join(_KNOWN_TYPES)}, {_PRESSURE_PREFIX}<chamber>'
                 )
             wanted.append((name, msgtype))
         # The plant starts step 0 once it sees enough subscriptions on plant/state, but that only

@@ -14,12 +14,16 @@ from suspension_ros.core.controllers.lqr import LqrController, LqrWeights, Quart
 from suspension_ros.core.controllers.passive import PassiveController
 from suspension_ros.core.controllers.pid import FEEDBACK_SIGNALS, PidController
 from suspension_ros.core.controllers.semi_active import ClippedSkyhookController, OnOffSkyhookController
+from suspension_ros.core.controllers.pneumatic_laws import (
+    MASS_FLOW_BASES, MassFlowSinusoidalController, MassFlowVelocityController, PressureControlController,
+)
 from suspension_ros.core.controllers.skyhook import SkyhookController
 from suspension_ros.core.errors import ParameterError
 from suspension_ros.core.parameters import param
 
 CONTROLLER_TYPES = (
     'passive', 'skyhook', 'groundhook', 'hybrid', 'skyhook_clipped', 'skyhook_on_off', 'pid', 'lqr',
+    'mass_flow_velocity', 'mass_flow_sinusoidal', 'pressure_control',
 )
 PID_FEEDBACK = tuple(FEEDBACK_SIGNALS)
 
@@ -103,6 +107,45 @@ class ControllerParams:
         0.0, 'N*s/m', 'lqr design model: tire damping', min=0.0, max=1e7
     )
 
+    # pneumatic laws (pneumatic_laws.py). mass_flow_*: seed 000; they command kg/s (actuator
+    # pneumatic_command_mode: mass_flow). pressure_control: seed 002 (a desired force, N).
+    mass_flow_gain_kg_per_m: float = param(
+        -0.01, 'kg/m',
+        'mass_flow_velocity: k of mdot = k (v_base - v_s) (negative lowers transmissibility; -P0 A / (R T0) '
+        'cancels the air spring)',
+        min=-100.0, max=100.0,
+    )
+    mass_flow_base: str = param(
+        'unsprung', '-', 'mass_flow_velocity: base velocity, unsprung (wheel; seed 000) or road (road rate)',
+        choices=MASS_FLOW_BASES,
+    )
+    mass_flow_amplitude_kg_s: float = param(
+        0.001, 'kg/s', 'mass_flow_sinusoidal: amplitude G of mdot = G sin(2 pi f (t - t0) - phi)', min=0.0, max=100.0,
+    )
+    mass_flow_frequency_hz: float = param(
+        1.0, 'Hz', 'mass_flow_sinusoidal: frequency f (that of the base excitation)', min=0.0, max=1000.0,
+    )
+    mass_flow_phase_lag_rad: float = param(
+        1.5707963267948966, 'rad', 'mass_flow_sinusoidal: phase lag phi behind the base motion (pi/2: cancels it)',
+        min=-10.0, max=10.0,
+    )
+    mass_flow_start_time_s: float = param(
+        0.0, 's', 'mass_flow_sinusoidal: t0, the start of the base sine (the road start_time_s)', min=0.0, max=1e6,
+    )
+    pressure_control_damping_n_s_per_m: float = param(
+        1400.0, 'N*s/m',
+        'pressure_control: damping c_cancel the air spring cancels (F_des = c_cancel v_rel - k_keep d - c_sky v_s; '
+        'seed 002 Table 3.1: 1400)',
+        min=0.0, max=1e7,
+    )
+    pressure_control_stiffness_n_per_m: float = param(
+        8000.0, 'N/m', 'pressure_control: spring rate k_keep the law keeps (0: seed 002 eq. 3.14, body held still)',
+        min=0.0, max=1e9,
+    )
+    pressure_control_skyhook_n_s_per_m: float = param(
+        2000.0, 'N*s/m', 'pressure_control: skyhook damping c_sky on the body velocity', min=0.0, max=1e7,
+    )
+
     def check(self, where: str) -> None:
         """Cross-parameter check of the law in use: the LQR needs a positive weight on the force."""
         if self.type == 'lqr' and not (self.lqr_force_weight > 0.0 or self.lqr_body_acceleration_weight > 0.0):
@@ -156,4 +199,15 @@ def make_controller(p: ControllerParams) -> Controller:
         )
     if p.type == 'lqr':
         return LqrController(lqr_model_of(p), lqr_weights_of(p))
+    if p.type == 'mass_flow_velocity':
+        return MassFlowVelocityController(p.mass_flow_gain_kg_per_m, p.mass_flow_base)
+    if p.type == 'mass_flow_sinusoidal':
+        return MassFlowSinusoidalController(
+            p.mass_flow_amplitude_kg_s, p.mass_flow_frequency_hz, p.mass_flow_phase_lag_rad, p.mass_flow_start_time_s
+        )
+    if p.type == 'pressure_control':
+        return PressureControlController(
+            p.pressure_control_damping_n_s_per_m, p.pressure_control_stiffness_n_per_m,
+            p.pressure_control_skyhook_n_s_per_m,
+        )
     raise ParameterError(f'controller: type = {p.type!r}: allowed: {", ".join(CONTROLLER_TYPES)}')

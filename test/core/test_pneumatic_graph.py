@@ -1,0 +1,66 @@
+"""The pneumatic corner through the node graph (lock-step) gives the offline pressure and force exactly.
+
+Issue 5 item 5 (pneumatic part): the actuator node publishes ``actuator/pressure/air`` from the
+model's ``pressures_pa`` and the recorder records it when the scenario lists it. Starts the five
+node processes with ``suspension-launch`` (a few seconds), so it is an integration test.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from suspension_ros.core.closed_loop import ClosedLoop
+from suspension_ros.core.scenario import load_scenario
+
+pytestmark = pytest.mark.integration
+
+REPO = Path(__file__).resolve().parents[2]
+LAUNCHER = Path(sys.executable).parent / 'suspension-launch'
+
+
+def test_seed002_graph_records_the_offline_pressure(tmp_path: Path) -> None:
+    if not LAUNCHER.exists():
+        pytest.fail(f'{LAUNCHER} not found: install the package into this venv (make venv)')
+    text = (REPO / 'config' / 'seed002_air_suspension.yaml').read_text()
+    assert 'duration_s: 6.0' in text
+    scenario = tmp_path / 'seed002_short.yaml'
+    scenario.write_text(text.replace('duration_s: 6.0', 'duration_s: 1.3'))  # hump at 1.0 s
+    env = os.environ.copy()
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.setdefault('ROS_DOMAIN_ID', str(random.SystemRandom().randint(1, 100)))
+    bag = tmp_path / 'bag'
+    done = subprocess.run(
+        [str(LAUNCHER), str(REPO / 'launch' / 'quarter_car.launch.yaml'), f'scenario:={scenario}', f'bag:={bag}',
+         '--timeout', '120'],
+        env=env, cwd=tmp_path, capture_output=True, text=True, timeout=180,
+    )
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+
+    from rosbags.rosbag2 import Reader
+
+    from suspension_ros.bags.typestore import typestore
+
+    ts = typestore()
+    pressures, forces = [], []
+    with Reader(bag) as reader:
+        for conn, _, raw in reader.messages():
+            if conn.topic == '/actuator/pressure/air':
+                assert conn.msgtype == 'sensor_msgs/msg/FluidPressure'
+                pressures.append(ts.deserialize_cdr(raw, conn.msgtype).fluid_pressure)
+            elif conn.topic == '/actuator/state':
+                forces.append(ts.deserialize_cdr(raw, conn.msgtype).position[0])
+    loop = ClosedLoop(load_scenario(scenario))
+    expected = [loop.step() for _ in range(1300)]
+    exp_p = np.array([r.actuator.pressures_pa[0][1] for r in expected])
+    exp_f = np.array([r.actuator.force_n for r in expected])
+    assert len(pressures) == 1300
+    assert np.ptp(exp_p) > 1e4  # the hump and the valves moved the pressure
+    np.testing.assert_allclose(pressures, exp_p, rtol=0.0, atol=1e-6)
+    np.testing.assert_allclose(forces, exp_f, rtol=0.0, atol=1e-9)
