@@ -12,7 +12,18 @@ from __future__ import annotations
 import numpy as np
 
 from suspension_ros.core.run_record import RunRecord
+from suspension_ros.metrics.actuator_metrics import actuator_energy, consumption, force_statistics
 from suspension_ros.metrics.basic import mptp, peak, rms
+from suspension_ros.metrics.iso2631 import comfort_metrics
+from suspension_ros.metrics.road_holding import bump_stop_time_s, lift_off, travel_metrics
+from suspension_ros.metrics.spectra import band_rms, h1_transmissibility, welch_psd
+from suspension_ros.metrics.transients import (
+    Peaks,
+    damping_ratio_from_decrement,
+    find_peaks_about,
+    log_decrement,
+    settling_time_s,
+)
 
 
 def static_tire_load_n(record: RunRecord) -> float:
@@ -67,3 +78,155 @@ LOWER_IS_BETTER = frozenset(
 
 #: Metrics where a higher value is better.
 HIGHER_IS_BETTER = frozenset({'min_tire_load_n'})
+
+
+def full_metrics(
+    record: RunRecord,
+    *,
+    weighting: str = 'wk',
+    integration_time_s: float = 1.0,
+    compression_clearance_m: float | None = None,
+    rebound_clearance_m: float | None = None,
+    lift_off_threshold_n: float = 0.0,
+    settling_band_fraction: float = 0.05,
+    t_event_s: float | None = None,
+    mass_flow_kg_s: np.ndarray | None = None,
+    volume_flow_m3_s: np.ndarray | None = None,
+) -> dict[str, float | int | str]:
+    """Every analysis metric of one run as a flat dict, name -> value (units in the names).
+
+    The record must be uniformly sampled; its sample period is the mean step of ``time_s``.
+    Groups (formulas and conventions in ``docs/analysis.md`` and the modules named):
+
+    - ISO 2631-1 (:mod:`~suspension_ros.metrics.iso2631`) of the body acceleration, weighting
+      ``weighting`` (prefix ``wk_`` or ``wd_``): a_w, peak, crest factor, MTVV (linear, tau =
+      ``integration_time_s``), VDV, the MTVV and VDV ratios, and ``comfort_category`` (Annex C
+      labels joined by ' / ' where the bands overlap).
+    - Road holding and travel (:mod:`~suspension_ros.metrics.road_holding`): dynamic tire load,
+      lift-off (``F_t <= lift_off_threshold_n``), travel; time on the bump stops when both
+      clearances (m) are given, else NaN.
+    - Transients of the body displacement (:mod:`~suspension_ros.metrics.transients`): the first
+      three peaks A_i (m, about the final value) and t_i (s), settling time in a
+      ``settling_band_fraction`` band, damping ratio by logarithmic decrement; the first two peaks
+      of the body acceleration (about 0). ``t_event_s`` defaults to the first sample at which the
+      road height leaves its initial value (the record's start if it never does). NaN where a
+      signal has too few peaks.
+    - Actuator (:mod:`~suspension_ros.metrics.actuator_metrics`): RMS and peak force, power on
+      the deflection rate, energies; ``air_consumed_kg`` / ``oil_consumed_m3`` only when the
+      mass or volume flow channel (N,) is given.
+    - Spectra (:mod:`~suspension_ros.metrics.spectra`): body acceleration RMS in the primary
+      (0.5-5 Hz) and secondary (5-25 Hz) ride bands from its Welch PSD; the peak of the H1
+      transmissibility road height -> body displacement with its frequency and coherence.
+    """
+    n = len(record)
+    if n < 16:
+        raise ValueError(f'full_metrics: need at least 16 samples, the record has {n}')
+    t = record.time_s
+    dt = float(t[-1] - t[0]) / (n - 1)
+    fs = 1.0 / dt
+    out: dict[str, float | int | str] = {}
+
+    iso = comfort_metrics(record.body_acceleration_m_s2, fs, weighting, integration_time_s)
+    p = iso.weighting + '_'
+    out.update(
+        {
+            p + 'rms_m_s2': iso.a_w_m_s2,
+            p + 'peak_m_s2': iso.peak_m_s2,
+            p + 'crest_factor': iso.crest_factor,
+            p + 'mtvv_m_s2': iso.mtvv_m_s2,
+            p + 'vdv_m_s175': iso.vdv_m_s175,
+            p + 'mtvv_ratio': iso.mtvv_ratio,
+            p + 'vdv_ratio': iso.vdv_ratio,
+            'comfort_category': ' / '.join(iso.comfort),
+        }
+    )
+
+    w = static_tire_load_n(record)
+    dyn = record.tire_force_n - w
+    rms_dyn = rms(dyn)
+    lo = lift_off(record.tire_force_n, dt, lift_off_threshold_n)
+    out.update(
+        {
+            'rms_dynamic_tire_load_n': rms_dyn,
+            'dynamic_tire_load_ratio': rms_dyn / w if w > 0.0 else float('nan'),
+            'min_tire_load_n': float(np.min(record.tire_force_n)),
+            'lift_off_count': lo.count,
+            'lift_off_time_s': lo.time_s,
+            'lift_off_fraction': lo.fraction,
+            'longest_lift_off_s': lo.longest_s,
+        }
+    )
+    tr = travel_metrics(record.deflection_m)
+    if compression_clearance_m is not None and rebound_clearance_m is not None:
+        t_c, t_r = bump_stop_time_s(record.deflection_m, dt, compression_clearance_m, rebound_clearance_m)
+    else:
+        t_c = t_r = float('nan')
+    out.update(
+        {
+            'rms_suspension_travel_m': tr.rms_m,
+            'mptp_suspension_travel_m': tr.mptp_m,
+            'max_suspension_travel_m': tr.max_abs_m,
+            'max_extension_m': tr.max_extension_m,
+            'max_compression_m': tr.max_compression_m,
+            'compression_bump_stop_time_s': t_c,
+            'rebound_bump_stop_time_s': t_r,
+        }
+    )
+
+    if t_event_s is None:
+        moved = np.flatnonzero(record.road_height_m != record.road_height_m[0])
+        t_event_s = float(t[moved[0]]) if moved.size else float(t[0])
+    zs = record.sprung_position_m
+    pk = find_peaks_about(zs, t)
+    # Peaks before the event are the settled start, not the response.
+    after = pk.time_s >= t_event_s
+    amps, times = pk.amplitude[after], pk.time_s[after]
+    for i in range(3):
+        out[f'body_peak_{i + 1}_m'] = float(amps[i]) if i < amps.size else float('nan')
+        out[f'body_peak_{i + 1}_time_s'] = float(times[i]) if i < times.size else float('nan')
+    if np.any(zs != zs[0]):
+        settle = settling_time_s(zs, t, band_fraction=settling_band_fraction, t_event_s=t_event_s)
+        delta = log_decrement(Peaks(amps, times, pk.reference))
+    else:
+        settle, delta = 0.0, float('nan')
+    out['body_settling_time_s'] = settle
+    out['body_log_decrement'] = delta
+    out['body_damping_ratio'] = damping_ratio_from_decrement(delta) if np.isfinite(delta) else float('nan')
+    acc = record.body_acceleration_m_s2
+    acc_peaks = find_peaks_about(acc, t, reference=0.0).amplitude if np.any(acc != 0.0) else np.zeros(0)
+    for i in range(2):
+        out[f'body_acceleration_peak_{i + 1}_m_s2'] = float(acc_peaks[i]) if i < acc_peaks.size else float('nan')
+
+    f_rms, f_peak = force_statistics(record.actuator_force_n)
+    e = actuator_energy(record.actuator_force_n, record.sprung_velocity_m_s - record.unsprung_velocity_m_s, dt)
+    out.update(
+        {
+            'rms_actuator_force_n': f_rms,
+            'peak_actuator_force_n': f_peak,
+            'mean_actuator_power_w': e.mean_power_w,
+            'peak_actuator_power_w': e.peak_power_w,
+            'actuator_energy_positive_j': e.positive_j,
+            'actuator_energy_negative_j': e.negative_j,
+            'actuator_energy_net_j': e.net_j,
+        }
+    )
+    if mass_flow_kg_s is not None:
+        out['air_consumed_kg'] = consumption(mass_flow_kg_s, dt).consumed
+    if volume_flow_m3_s is not None:
+        out['oil_consumed_m3'] = consumption(volume_flow_m3_s, dt).consumed
+
+    f_hz, psd = welch_psd(acc, fs)
+    out['body_acceleration_rms_primary_m_s2'] = band_rms(f_hz, psd, 0.5, 5.0)
+    out['body_acceleration_rms_secondary_m_s2'] = band_rms(f_hz, psd, 5.0, 25.0)
+    if np.any(record.road_height_m != record.road_height_m[0]):
+        h1 = h1_transmissibility(record.road_height_m, zs, fs)
+        band = (h1.f_hz > 0.0) & (h1.f_hz <= 25.0) & np.isfinite(h1.magnitude)
+        if np.any(band):
+            k = np.flatnonzero(band)[int(np.argmax(h1.magnitude[band]))]
+            out['body_transmissibility_peak'] = float(h1.magnitude[k])
+            out['body_transmissibility_peak_hz'] = float(h1.f_hz[k])
+            out['body_transmissibility_peak_coherence'] = float(h1.coherence[k])
+    out.setdefault('body_transmissibility_peak', float('nan'))
+    out.setdefault('body_transmissibility_peak_hz', float('nan'))
+    out.setdefault('body_transmissibility_peak_coherence', float('nan'))
+    return out

@@ -1,0 +1,147 @@
+"""Actuator effort: force statistics, mechanical power and energy, air or oil consumed.
+
+Sign convention (that of the plant): the actuator force F is positive when it pushes body and
+wheel apart, and the deflection rate is ``v = v_s - v_u`` (extension positive). The mechanical
+power the actuator delivers to the masses is ``P = F v``, W: positive when it drives the motion
+(active work from the supply), negative when it absorbs it (a passive damper, F = -c v, always has
+P = -c v^2 <= 0).
+
+Energies, J, on the loop's one-step hold (the force F_k acts over [t_k, t_k + dt]): rectangle rule
+``E = sum P_k dt``; positive ``E+ = sum max(P_k, 0) dt`` (delivered), negative
+``E- = sum min(P_k, 0) dt`` (absorbed, <= 0) and net ``E+ + E-``.
+
+Consumption: a pneumatic actuator reports a mass flow (kg/s, into the chamber positive) and a
+hydraulic one a volume flow (m^3/s); the supply delivers only the inflow, so the air (kg) or oil
+(m^3) consumed is ``sum max(q_k, 0) dt`` and the exhausted amount ``sum max(-q_k, 0) dt``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    'ActuatorAccumulator',
+    'ActuatorEnergy',
+    'Consumption',
+    'actuator_energy',
+    'actuator_power_w',
+    'consumption',
+    'force_statistics',
+]
+
+
+def _signal(x: np.ndarray, what: str) -> np.ndarray:
+    x = np.asarray(x, dtype=float)
+    if x.ndim != 1 or x.size == 0:
+        raise ValueError(f'{what}: need a non-empty 1-D array, got shape {x.shape}')
+    return x
+
+
+def _check_dt(dt_s: float) -> None:
+    if not (dt_s > 0.0 and math.isfinite(dt_s)):
+        raise ValueError(f'sample period dt_s = {dt_s!r} s: must be a positive finite number')
+
+
+def force_statistics(force_n: np.ndarray) -> tuple[float, float]:
+    """``(rms, peak)`` of the actuator force (N,), N; peak = max |F|."""
+    f = _signal(force_n, 'actuator force')
+    return float(np.sqrt(np.mean(f * f))), float(np.max(np.abs(f)))
+
+
+def actuator_power_w(force_n: np.ndarray, deflection_rate_m_s: np.ndarray) -> np.ndarray:
+    """Mechanical power ``P = F (v_s - v_u)``, W, shape (N,)."""
+    f = _signal(force_n, 'actuator force')
+    v = _signal(deflection_rate_m_s, 'deflection rate')
+    if f.shape != v.shape:
+        raise ValueError(f'actuator power: force {f.shape} and deflection rate {v.shape} differ in shape')
+    return f * v
+
+
+@dataclass(frozen=True)
+class ActuatorEnergy:
+    """Energy over the record, J (negative_j <= 0), and mean and peak power, W."""
+
+    positive_j: float
+    negative_j: float
+    net_j: float
+    mean_power_w: float
+    peak_power_w: float
+
+
+def actuator_energy(force_n: np.ndarray, deflection_rate_m_s: np.ndarray, dt_s: float) -> ActuatorEnergy:
+    """Positive, negative and net energy of the actuator over the record (rectangle rule, J)."""
+    _check_dt(dt_s)
+    p = actuator_power_w(force_n, deflection_rate_m_s)
+    e_pos = float(np.sum(np.maximum(p, 0.0)) * dt_s)
+    e_neg = float(np.sum(np.minimum(p, 0.0)) * dt_s)
+    return ActuatorEnergy(e_pos, e_neg, e_pos + e_neg, float(np.mean(p)), float(np.max(np.abs(p))))
+
+
+@dataclass(frozen=True)
+class Consumption:
+    """Amount taken from the supply and amount exhausted, in the unit of the flow times s (kg or m^3)."""
+
+    consumed: float
+    exhausted: float
+
+
+def consumption(flow: np.ndarray, dt_s: float) -> Consumption:
+    """Air (flow in kg/s -> kg) or oil (m^3/s -> m^3) consumed: the integral of the inflow (N,)."""
+    q = _signal(flow, 'flow')
+    _check_dt(dt_s)
+    return Consumption(float(np.sum(np.maximum(q, 0.0)) * dt_s), float(np.sum(np.maximum(-q, 0.0)) * dt_s))
+
+
+class ActuatorAccumulator:
+    """Force statistics, energies and consumption fed chunk by chunk (constant memory).
+
+    Equal to :func:`force_statistics`, :func:`actuator_energy` and :func:`consumption` of the
+    whole record (to round-off).
+    """
+
+    def __init__(self, dt_s: float) -> None:
+        _check_dt(dt_s)
+        self.dt_s = dt_s
+        self.n = 0
+        self._sum_f2 = 0.0
+        self._peak_f = 0.0
+        self._e_pos = 0.0
+        self._e_neg = 0.0
+        self._peak_p = 0.0
+        self._q_in = 0.0
+        self._q_out = 0.0
+        self.has_flow = False
+
+    def add(self, force_n: np.ndarray, deflection_rate_m_s: np.ndarray, flow: np.ndarray | None = None) -> None:
+        """Next chunk: force (n,) N, deflection rate v_s - v_u (n,) m/s, optional flow (n,) kg/s or m^3/s."""
+        p = actuator_power_w(force_n, deflection_rate_m_s)
+        f = np.asarray(force_n, dtype=float)
+        self.n += f.size
+        self._sum_f2 += float(np.sum(f * f))
+        self._peak_f = max(self._peak_f, float(np.max(np.abs(f))))
+        self._e_pos += float(np.sum(np.maximum(p, 0.0))) * self.dt_s
+        self._e_neg += float(np.sum(np.minimum(p, 0.0))) * self.dt_s
+        self._peak_p = max(self._peak_p, float(np.max(np.abs(p))))
+        if flow is not None:
+            c = consumption(flow, self.dt_s)
+            self._q_in += c.consumed
+            self._q_out += c.exhausted
+            self.has_flow = True
+
+    def force_statistics(self) -> tuple[float, float]:
+        if self.n == 0:
+            raise ValueError('ActuatorAccumulator: no samples added')
+        return math.sqrt(self._sum_f2 / self.n), self._peak_f
+
+    def energy(self) -> ActuatorEnergy:
+        if self.n == 0:
+            raise ValueError('ActuatorAccumulator: no samples added')
+        net = self._e_pos + self._e_neg
+        return ActuatorEnergy(self._e_pos, self._e_neg, net, net / (self.n * self.dt_s), self._peak_p)
+
+    def consumption(self) -> Consumption | None:
+        """Consumed and exhausted amounts, or None when no flow was given."""
+        return Consumption(self._q_in, self._q_out) if self.has_flow else None
