@@ -31,11 +31,13 @@ setup(
             'suspension-params = suspension_ros.cli.params:main',
             'suspension-launch = suspension_ros.cli.launch:main',
             'suspension-benchmark = suspension_ros.cli.benchmark:main',
+            'suspension-reproduce = suspension_ros.cli.reproduce:main',
             'road_generator = suspension_ros.nodes.road_generator:main',
             'quarter_car_plant = suspension_ros.nodes.quarter_car_plant:main',
             'actuator = suspension_ros.nodes.actuator:main',
             'controller = suspension_ros.nodes.controller:main',
             'bag_recorder = suspension_ros.nodes.bag_recorder:main',
+            'bag_player = suspension_ros.nodes.bag_player:main',
         ],
     },
 )

@@ -105,6 +105,39 @@ class RecorderParams:
     )
 
 
+@dataclass(frozen=True)
+class PlayerParams:
+    """The bag_player node (docs/bag_player.md)."""
+
+    bag_path: str = param('', '-', 'bag folder to play (required)')
+    topics: tuple[str, ...] = param(
+        tuple(t.name for t in LOOP_TOPICS), '-',
+        'topics to play; relative names match the bag topic in any namespace and are published in the '
+        "player's; the default plays those of the loop topics the bag holds, a list given must all be in it",
+    )
+    rate: float = param(
+        1.0, '-', 'playback rate factor on the bag log times (1.0: original timing, 2.0: twice as fast; '
+        '0.0: no waiting, as fast as it can send or pace_topic allows)', min=0.0, max=1000.0,
+    )
+    loop: bool = param(False, '-', 'play the bag again and again until stopped (stamps are not rewritten)')
+    publish_clock: bool = param(
+        False, '-', 'publish /clock with each log time of the bag before its messages (for use_sim_time consumers)'
+    )
+    min_subscribers: int = param(
+        1, '-', 'matched subscriptions every played topic (and /clock if published) waits for before the first message '
+        '(0: start at once)',
+        min=0, max=1000,
+    )
+    pace_topic: str = param(
+        '', '-', 'lock-step pacing: a topic the consumer answers on (e.g. controller/command); a message waits '
+        'while its log time is more than pace_lead_s past the newest header stamp seen there (empty: off)',
+    )
+    pace_lead_s: float = param(
+        0.1, 's', 'pacing: how far (bag time) playback may run ahead of pace_topic; at least one step of the bag, '
+        'and short of qos_depth steps so nothing is overwritten', min=1e-6, max=3600.0,
+    )
+
+
 #: Node name -> the parameter groups it declares (SharedParams comes with every node).
 NODE_PARAMS: dict[str, tuple[type, ...]] = {
     'road_generator': (SharedParams, RoadParams),
@@ -112,6 +145,7 @@ NODE_PARAMS: dict[str, tuple[type, ...]] = {
     'actuator': (SharedParams, ActuatorParams),
     'controller': (SharedParams, ControllerParams, BodyImuParams),
     'bag_recorder': (SharedParams, RecorderParams),
+    'bag_player': (SharedParams, PlayerParams),
 }
 
 #: Parameters every ROS 2 node has; not ours, but not unknown either.

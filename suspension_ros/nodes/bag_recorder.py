@@ -33,7 +33,7 @@ from sensor_msgs.msg import FluidPressure, Imu, JointState
 
 from suspension_ros.bags import CUSTOM_GRAVITY, CUSTOM_SCENARIO_YAML, CUSTOM_STATIC_TIRE_LOAD, add_topic_connection, open_bag_writer
 from suspension_ros.contract import CLOCK, FLUID_PRESSURE_TYPE, LOOP_TOPICS, PLANT_STATE, pressure_topic
-from suspension_ros.core.scenario import NODE_PARAMS, RecorderParams, node_specs
+from suspension_ros.core.scenario import RecorderParams, node_specs
 from suspension_ros.nodes.base import LoopNodeBase
 from suspension_ros.core.errors import ParameterError
 from suspension_ros.nodes.entry import run_node
@@ -61,7 +61,8 @@ def topic_type(name: str) -> str | None:
     if chamber and '/' not in chamber:
         return FLUID_PRESSURE_TYPE
     return None
-_PEERS = tuple(n for n in NODE_PARAMS if n != 'bag_recorder')
+#: The loop's nodes whose parameters a bag records (not other recorders or players).
+_PEERS = ('road_generator', 'quarter_car_plant', 'controller', 'actuator')
 #: Recorder history: deep enough to absorb a burst while the bag flushes a chunk to disk.
 _RECORDER_DEPTH = 1000
 
@@ -156,6 +157,8 @@ class BagRecorderNode(LoopNodeBase):
         lock_step = self.lock_step
 
         def callback(data: bytes) -> None:
+            # A message proves a publisher existed, even one that came and went between two checks.
+            self._seen_publishers = True
             stamp = cdr_stamp_ns(data) if lock_step else self.now_ns()
             write(connection, stamp, data)
             self.counts[topic] += 1

@@ -33,6 +33,8 @@ REPO = Path(__file__).resolve().parents[2]
 VENV_BIN = Path(sys.executable).parent
 PKG = 'suspension_ros'
 NODES = ('road_generator', 'quarter_car_plant', 'controller', 'actuator', 'bag_recorder')
+#: Every executable ros2 run must find (the player needs a bag to start, tested in test_bag_player.py).
+EXECUTABLES = NODES + ('bag_player',)
 #: What colcon needs of the source tree (a copy: the build must not write into the repository).
 SOURCES = ('setup.py', 'setup.cfg', 'package.xml', 'resource', 'suspension_ros', 'config', 'launch')
 BUILD_TIMEOUT_S = 120.0
@@ -107,7 +109,7 @@ def test_every_node_resolves_as_ros2_run_does(workspace: Path) -> None:
     # The install comes first in AMENT_PREFIX_PATH, so it wins over the venv (which holds the package too).
     index = AmentIndex.from_environment(sourced_env(workspace))
     assert index.package_prefix(PKG) == prefix
-    for exe in NODES:
+    for exe in EXECUTABLES:
         path = index.executable(PKG, exe)
         assert path == prefix / 'lib' / PKG / exe
         assert os.access(path, os.X_OK)
@@ -239,7 +241,7 @@ def test_venv_is_an_ament_prefix() -> None:
     index = AmentIndex.from_environment({'AMENT_PREFIX_PATH': str(venv)}, fallback=None)
     hint = 'run "make venv" (it links lib/suspension_ros/<exe> and share/suspension_ros into the venv)'
     try:
-        for exe in NODES:
+        for exe in EXECUTABLES:
             assert index.executable(PKG, exe).resolve() == (venv / 'bin' / exe).resolve()
         share = index.package_share(PKG)
     except Exception as exc:  # noqa: BLE001 - turned into an actionable failure

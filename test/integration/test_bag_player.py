@@ -1,0 +1,205 @@
+"""``bag_player``: the playback schedule and topic matching (no ROS), and a replay into a controller.
+
+Issue 6 item 8: replaying a lock-step run's plant data into a controller node reproduces the
+recorded commands. The player sends the bag's raw CDR unchanged and the controller syncs its
+inputs on their stamps, so the commands must be the same bytes, at any playback rate.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from graph_fixtures import ProcessGroup, header_stamp_ns, node_argv, read_raw, run_graph, short_scenario
+from suspension_ros.bags.errors import BagError
+from suspension_ros.contract import BODY_IMU, CONTROLLER_COMMAND, LOOP_TOPICS, PLANT_STATE, ROAD_PROFILE
+from suspension_ros.core.scenario import PlayerParams, load_scenario
+from suspension_ros.nodes.bag_player import (
+    DEFAULT_TOPICS,
+    loop_period_ns,
+    match_topics,
+    schedule_ns,
+    send_offset_ns,
+)
+
+MS = 1_000_000
+#: Exit code of nodes/entry.py for a bad parameter (or an unusable bag).
+EXIT_BAD_PARAMETER = 2
+#: Errors at start-up need no discovery: seconds.
+SHORT_TIMEOUT_S = 60.0
+
+
+# -- schedule (pure functions) --------------------------------------------------------------------
+
+
+def test_rate_one_keeps_the_log_time_differences() -> None:
+    # Three topics per step (road, state, IMU), steps 1 ms apart, starting at an arbitrary 7 s.
+    log = [7_000 * MS + k * MS for k in range(4) for _ in range(3)]
+    assert schedule_ns(log, 1.0) == [k * MS for k in range(4) for _ in range(3)]
+
+
+@pytest.mark.parametrize(('rate', 'expected'), [(2.0, [0, 500_000, 1_500_000]), (0.5, [0, 2 * MS, 6 * MS])])
+def test_rate_factor_divides_the_offsets(rate: float, expected: list[int]) -> None:
+    assert schedule_ns([10 * MS, 11 * MS, 13 * MS], rate) == expected
+
+
+def test_rate_zero_sends_everything_at_once() -> None:
+    assert schedule_ns([0, MS, 5 * MS], 0.0, passes=3) == [0] * 9
+
+
+def test_offsets_are_integer_ns_rounded() -> None:
+    assert send_offset_ns(1, 0, 3.0) == 0 and send_offset_ns(2, 0, 3.0) == 1
+    assert send_offset_ns(10 * MS, 0, 3.0) == 3_333_333
+
+
+def test_loop_repeats_on_the_step_grid() -> None:
+    # N = 5 steps of 1 ms, two topics each: a pass lasts N * dt = 5 ms of bag time.
+    log = [k * MS for k in range(5) for _ in range(2)]
+    assert loop_period_ns(log[0], log[-1], 5) == 5 * MS
+    offsets = schedule_ns(log, 1.0, passes=3)
+    assert offsets[10:20] == [t + 5 * MS for t in offsets[:10]]
+    assert offsets[20:] == [t + 10 * MS for t in offsets[:10]]
+    # At rate 2 the period halves with everything else.
+    assert schedule_ns(log, 2.0, passes=2)[10] == 2_500_000
+
+
+def test_loop_needs_two_distinct_log_times() -> None:
+    with pytest.raises(ValueError, match='at least two distinct log times'):
+        loop_period_ns(3 * MS, 3 * MS, 1)
+
+
+# -- topic matching (pure functions) --------------------------------------------------------------
+
+
+BAG = ['/road/profile', '/plant/state', '/plant/body_imu', '/controller/command', '/actuator/state']
+
+
+def test_default_topics_are_the_loop_topics_and_match_leniently() -> None:
+    assert DEFAULT_TOPICS == tuple(t.name for t in LOOP_TOPICS) == PlayerParams().topics
+    pairs = match_topics(DEFAULT_TOPICS, ['/plant/state', '/rosout', '/road/profile'], '/', strict=False)
+    assert pairs == [('/road/profile', 'road/profile'), ('/plant/state', 'plant/state')]
+
+
+def test_relative_names_match_any_namespace_and_prefer_the_players() -> None:
+    corners = ['/front_left/plant/state', '/rear_left/plant/state']
+    assert match_topics(['plant/state'], corners, '/rear_left') == [('/rear_left/plant/state', 'plant/state')]
+    assert match_topics(['plant/state'], corners[:1], '/') == [('/front_left/plant/state', 'plant/state')]
+    with pytest.raises(BagError, match='several namespaces'):
+        match_topics(['plant/state'], corners, '/')
+    assert match_topics(['/front_left/plant/state'], corners) == [('/front_left/plant/state', '/front_left/plant/state')]
+
+
+def test_a_given_list_is_strict() -> None:
+    with pytest.raises(BagError, match="'plant/stat' is not in the bag"):
+        match_topics(['plant/state', 'plant/stat'], BAG)
+    with pytest.raises(BagError, match='none of'):
+        match_topics(['a/b'], BAG, strict=False)
+    # 'state' is the suffix of plant/state and actuator/state: ambiguous, not a guess.
+    with pytest.raises(BagError, match='several namespaces'):
+        match_topics(['state'], BAG)
+
+
+def test_player_params_load_offline(tmp_path: Path) -> None:
+    scenario = short_scenario(tmp_path / 's.yaml', {'/**/bag_player': {'rate': 0.0, 'loop': True}})
+    values = load_scenario(scenario).values['bag_player']
+    assert values['rate'] == 0.0 and values['loop'] is True and values['publish_clock'] is False
+
+
+# -- the node ---------------------------------------------------------------------------------------
+
+#: LQR: its command depends on the plant state and the road (tire deflection), so a replay that
+#: mixed up steps or topics would change it.
+LQR = {'/**/controller': {'type': 'lqr'}}
+PLAYED = [ROAD_PROFILE.name, PLANT_STATE.name, BODY_IMU.name]
+
+
+@pytest.fixture(scope='module')
+def recorded_run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    """(scenario, bag A) of one lock-step LQR run of the five-node graph."""
+    root = tmp_path_factory.mktemp('player_source')
+    scenario = short_scenario(root / 'scenario.yaml', LQR)
+    run = run_graph(root / 'logs', scenario, root / 'bag_a')
+    return scenario, run.bag
+
+
+def _commands(bag: Path) -> list[tuple[int, bytes, Any]]:
+    return read_raw(bag)['/' + CONTROLLER_COMMAND.name]
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize(
+    ('rate', 'pace'),
+    [pytest.param(0.0, CONTROLLER_COMMAND.name, id='paced-as-fast-as-possible'), pytest.param(1.0, '', id='original-timing')],
+)
+def test_replayed_plant_data_reproduces_the_recorded_commands(
+    recorded_run: tuple[Path, Path], tmp_path: Path, rate: float, pace: str
+) -> None:
+    bag_a = recorded_run[1]
+    bag_b = tmp_path / 'bag_b'
+    scenario = short_scenario(tmp_path / 'replay.yaml', {
+        **LQR,
+        # The recorder takes what the player sends too, so that every played topic and /clock has two
+        # subscribers (controller, recorder) and min_subscribers 2 starts playback only once both are
+        # matched: a recorder matched after a 0.6 s playback would get no /clock at all.
+        '/**/bag_recorder': {'topics': [CONTROLLER_COMMAND.name, '/clock', *PLAYED], 'bag_path': str(bag_b)},
+        # A lead of 20 steps: a paced replay must wait for the controller's answers many times.
+        '/**/bag_player': {
+            'bag_path': str(bag_a), 'topics': PLAYED, 'rate': rate, 'publish_clock': True,
+            'pace_topic': pace, 'pace_lead_s': 0.02, 'min_subscribers': 2,
+        },
+    })
+    sim_time = ['-p', 'use_sim_time:=true']
+    with ProcessGroup(tmp_path / 'logs') as group:
+        group.start('bag_recorder', node_argv('bag_recorder', scenario, args=sim_time))
+        group.start('controller', node_argv('controller', scenario, args=sim_time))
+        player = group.start('bag_player', node_argv('bag_player', scenario))
+        group.wait_ok(SHORT_TIMEOUT_S * 2)
+    log = player.stderr_text()
+    assert 'played 2400 messages' in log  # 3 topics + /clock, 600 steps
+    waits = int(log.split('waited for the pace topic ')[1].split(' times')[0])
+    assert (waits > 0) == bool(pace), log
+
+    expected = _commands(bag_a)
+    replayed = _commands(bag_b)
+    n = round(0.6 / 0.001)
+    assert len(expected) == len(replayed) == n
+    assert [header_stamp_ns(m) for _, _, m in replayed] == [k * MS for k in range(n)]
+    # Same stamps, same values, bit for bit: the serialized messages are identical.
+    assert [raw for _, raw, _ in replayed] == [raw for _, raw, _ in expected]
+    assert any(m.effort[0] != 0.0 for _, _, m in replayed)  # the LQR did act on the bump
+    # What the player sent is what the plant once sent: the same bytes in the same order.
+    played_a, played_b = read_raw(bag_a), read_raw(bag_b)
+    for name in PLAYED:
+        assert [raw for _, raw, _ in played_b['/' + name]] == [raw for _, raw, _ in played_a['/' + name]], name
+    # /clock came from the bag's log times, one per step, in order.
+    clock = played_b['/clock']
+    assert [c.clock.sec * 1_000_000_000 + c.clock.nanosec for _, _, c in clock] == [k * MS for k in range(n)]
+
+
+@pytest.mark.integration
+@pytest.mark.parametrize(
+    ('changes', 'expected'),
+    [
+        pytest.param({'bag_path': ''}, ['bag_path is empty'], id='no-bag'),
+        pytest.param({'bag_path': 'no_such_bag'}, ['no_such_bag: no such bag'], id='missing-bag'),
+        pytest.param({'topics': ['plant/stat']}, ["'plant/stat' is not in the bag", '/plant/state'], id='unknown-topic'),
+        pytest.param(
+            {'topics': ['/clock'], 'publish_clock': True}, ['two /clock sources'], id='two-clocks',
+        ),
+    ],
+)
+def test_bad_player_parameters_exit_2_with_one_clear_line(
+    recorded_run: tuple[Path, Path], tmp_path: Path, changes: dict[str, Any], expected: list[str]
+) -> None:
+    params = {'bag_path': str(recorded_run[1]), **changes}
+    scenario = short_scenario(tmp_path / 'bad.yaml', {'/**/bag_player': params})
+    with ProcessGroup(tmp_path / 'logs') as group:
+        proc = group.start('bag_player', node_argv('bag_player', scenario))
+        code = group.wait(SHORT_TIMEOUT_S, fail_fast=False)['bag_player']
+    err = proc.stderr_text()
+    assert code == EXIT_BAD_PARAMETER, err
+    for text in expected:
+        assert text in err
+    assert 'Traceback' not in err
