@@ -13,8 +13,10 @@ give "no stamp shared by all topics".
 from __future__ import annotations
 
 import functools
+import struct
 from array import array
-from collections.abc import Callable, Mapping
+from collections import deque
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -320,6 +322,17 @@ def read_run_bag(
         none chosen, a message that cannot be decoded, or no stamp shared by all topics.
     """
     path = Path(path)
+    _check_bag_path(path)
+    overrides = _normalise_overrides(path, topics)
+    reader = _open_reader(path)
+    try:
+        return _read(path, reader, overrides, gravity_m_s2, namespace)
+    finally:
+        reader.close()
+
+
+def _check_bag_path(path: Path) -> None:
+    """Raise a BagError that says what to do when ``path`` is not a bag."""
     if not path.exists():
         raise BagError(f'{path}: no such bag (file or directory)')
     if path.is_dir() and not (path / 'metadata.yaml').exists():
@@ -331,7 +344,10 @@ def read_run_bag(
             else ''
         )
         raise BagError(f'{path}: not a rosbag2 bag (no metadata.yaml in the directory){hint}')
-    overrides = _normalise_overrides(path, topics)
+
+
+def _open_reader(path: Path) -> AnyReader:
+    """An opened AnyReader of a rosbag2 bag (the caller closes it)."""
     store = ts.typestore()
     try:
         reader = AnyReader([path], default_typestore=store)
@@ -339,12 +355,10 @@ def read_run_bag(
     except (AnyReaderError, ReaderError, TypesysError, OSError) as exc:
         detail = str(exc.args[0]) if exc.args else type(exc).__name__
         raise BagError(f'{path}: not a readable rosbag2 bag: {detail}') from None
-    try:
-        if not reader.is2:
-            raise BagError(f'{path}: a ROS 1 bag; only rosbag2 bags (MCAP or sqlite3) are read')
-        return _read(path, reader, overrides, gravity_m_s2, namespace)
-    finally:
+    if not reader.is2:
         reader.close()
+        raise BagError(f'{path}: a ROS 1 bag; only rosbag2 bags (MCAP or sqlite3) are read')
+    return reader
 
 
 def _read(
@@ -467,3 +481,267 @@ def _join(path: Path, columns: dict[str, _Columns], resolved: dict[str, str]) ->
             setattr(record, target, np.frombuffer(values, dtype=np.float64)[rows].copy())
     record.extra['join'] = join
     return record, int(every.size - timeline.size) if join == 'exact' else int(plant_stamps.size - timeline.size), int(duplicates)
+
+
+# -- streaming (bounded memory) ------------------------------------------------------------------
+
+
+class RunBagStream:
+    """A run bag opened for streaming: messages by role, in the bag's log order, one at a time.
+
+    Resolves topics, namespace, gravity and the static load exactly as :func:`read_run_bag`, but
+    builds no arrays, so a one-hour 1 kHz bag is read in bounded memory. Use as a context manager.
+
+    Parameters
+    ----------
+    path, topics, gravity_m_s2, namespace
+        As :func:`read_run_bag`.
+
+    Attributes
+    ----------
+    topics : dict of str to str
+        Role -> topic name in the bag.
+    namespace : str
+        Namespace used (``'/'`` for the root).
+    gravity_m_s2 : float
+        Gravity taken off the IMU reading, m/s^2; ``gravity_source`` says where it came from.
+    static_tire_load_n : float or None
+        Static tire load W from custom_data, N.
+    message_count : int
+        Messages on the loop topics (from the bag's metadata).
+    padded_messages : int
+        Messages read only with the tolerant CDR path so far.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        topics: Mapping[str, str] | None = None,
+        gravity_m_s2: float | None = None,
+        namespace: str | None = None,
+    ) -> None:
+        self.path = Path(path)
+        _check_bag_path(self.path)
+        overrides = _normalise_overrides(self.path, topics)
+        self._reader = _open_reader(self.path)
+        try:
+            available = {name: info.msgtype for name, info in self._reader.topics.items()}
+            self.topics, ns = _resolve_topics(self.path, available, overrides, namespace)
+            self.namespace = ns or '/'
+            self.custom = _custom_data(self._reader)
+            bag_gravity = _float_custom(self.path, self.custom, CUSTOM_GRAVITY)
+            if bag_gravity is not None:
+                self.gravity_m_s2, self.gravity_source = bag_gravity, 'bag'
+            elif gravity_m_s2 is not None:
+                self.gravity_m_s2, self.gravity_source = float(gravity_m_s2), 'argument'
+            else:
+                self.gravity_m_s2, self.gravity_source = STANDARD_GRAVITY_M_S2, 'standard'
+            self.static_tire_load_n = _float_custom(self.path, self.custom, CUSTOM_STATIC_TIRE_LOAD)
+        except BaseException:
+            self._reader.close()
+            raise
+        self._role_of = {topic: role for role, topic in self.topics.items()}
+        self._connections = [c for c in self._reader.connections if c.topic in self._role_of]
+        self.message_count = int(sum(c.msgcount for c in self._connections))
+        self.padded_messages = 0
+
+    def __enter__(self) -> RunBagStream:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def close(self) -> None:
+        """Close the bag (idempotent)."""
+        self._reader.close()
+
+    def messages(self) -> Iterator[tuple[str, int, tuple[float, ...]]]:
+        """Yield ``(role, header stamp in ns, channel values)`` per message, in log order.
+
+        The values are those of ``ROLE_CHANNELS[role]``; the IMU value is the raw reading (body
+        acceleration plus gravity), as in the bag. Each call starts from the bag's beginning.
+
+        Raises
+        ------
+        BagError
+            A message that cannot be decoded or does not follow the contract.
+        """
+        deserialize = functools.partial(deserialize_cdr_tolerant, self._reader.typestore)
+        for connection, logtime_ns, rawdata in self._reader.messages(connections=self._connections):
+            role = self._role_of[connection.topic]
+            try:
+                message, was_padded = deserialize(rawdata, connection.msgtype)
+            except SerdeError as exc:
+                raise BagError(
+                    f'{self.path}: topic {connection.topic}: message logged at {logtime_ns} ns cannot be '
+                    f'decoded as {connection.msgtype}: {exc}'
+                ) from None
+            self.padded_messages += was_padded
+            stamp = message.header.stamp  # type: ignore[attr-defined]
+            stamp_ns = int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+            try:
+                values = _EXTRACTORS[role](message)
+            except (KeyError, IndexError) as exc:
+                detail = exc.args[0] if isinstance(exc, KeyError) else 'arrays shorter than the name list'
+                raise BagError(
+                    f'{self.path}: topic {connection.topic}: message stamped {stamp_ns} ns does not follow '
+                    f'the contract of {ROLES[role].name}: {detail}'
+                ) from None
+            yield role, stamp_ns, values
+
+
+    def stamps(self) -> Iterator[tuple[str, int]]:
+        """Yield ``(role, header stamp in ns)`` per message, in log order, without deserialising.
+
+        Every loop type (JointState, Imu) starts with a std_msgs/Header, whose stamp (int32 sec,
+        uint32 nanosec) follows the 4-byte CDR encapsulation header; reading just those 8 bytes
+        is several times faster than decoding the message (for loss accounting).
+        """
+        for connection, logtime_ns, rawdata in self._reader.messages(connections=self._connections):
+            if len(rawdata) < 12:
+                raise BagError(
+                    f'{self.path}: topic {connection.topic}: message logged at {logtime_ns} ns is {len(rawdata)} '
+                    'bytes, too short for a header stamp'
+                )
+            sec, nanosec = struct.unpack_from('<iI' if rawdata[1] else '>iI', rawdata, 4)
+            yield self._role_of[connection.topic], sec * NS_PER_S + nanosec
+
+
+def read_topic_stamps(
+    path: str | Path,
+    *,
+    topics: Mapping[str, str] | None = None,
+    namespace: str | None = None,
+) -> dict[str, np.ndarray]:
+    """Header stamps of every loop topic in log (arrival) order, for loss accounting.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Role -> stamps (M,) int64 ns, duplicates and disorder kept as recorded.
+    """
+    cols = {role: array('q') for role in ROLES}
+    with RunBagStream(path, topics=topics, namespace=namespace) as stream:
+        for role, stamp_ns in stream.stamps():
+            cols[role].append(stamp_ns)
+    return {role: np.frombuffer(c, dtype=np.int64).copy() if len(c) else np.zeros(0, np.int64) for role, c in cols.items()}
+
+
+#: Messages looked at before streaming to decide between the exact and the held join.
+JOIN_PROBE_MESSAGES = 5000
+
+
+def probe_join(stream: RunBagStream, probe_messages: int = JOIN_PROBE_MESSAGES) -> tuple[str, int]:
+    """Join mode (``'exact'`` or ``'hold'``) and sample period (ns) from the bag's first messages.
+
+    Same rule as :func:`read_run_bag` on the whole bag: exact when the stamps shared by every
+    topic cover at least ``EXACT_JOIN_MIN_FRACTION`` of the plant states; here judged on the
+    plant states of the first ``probe_messages`` messages that every topic has had time to
+    answer (the last 10 % of the probe is left out). The period (1 ns resolution) is the median
+    step of the plant-state stamps in lock-step, their mean step in real time.
+    """
+    seen: dict[str, set[int]] = {role: set() for role in ROLES}
+    plant: list[int] = []
+    for i, (role, stamp_ns, _) in enumerate(stream.messages()):
+        if i >= probe_messages:
+            break
+        seen[role].add(stamp_ns)
+        if role == 'plant_state':
+            plant.append(stamp_ns)
+    if len(plant) < 2:
+        raise BagError(f'{stream.path}: topic {stream.topics["plant_state"]} has fewer than 2 messages')
+    plant_sorted = np.unique(np.asarray(plant, dtype=np.int64))
+    judged = plant_sorted[: max(1, int(plant_sorted.size * 0.9))]
+    shared = sum(all(s in seen[r] for r in ROLES) for s in judged)
+    mode = 'exact' if shared >= EXACT_JOIN_MIN_FRACTION * judged.size else 'hold'
+    if plant_sorted.size < 2:
+        return mode, 0
+    if mode == 'exact':
+        # Lock-step: every step is dt exactly; the median ignores a lost step.
+        period_ns = int(np.median(np.diff(plant_sorted)))
+    else:
+        # Real time: node clocks jitter; the mean step is the rate (the median of a skewed
+        # jitter is not).
+        period_ns = int(round((plant_sorted[-1] - plant_sorted[0]) / (plant_sorted.size - 1)))
+    return mode, period_ns
+
+
+class StreamJoiner:
+    """Joins messages by role into rows on the fly, with bounded state.
+
+    Feed ``(role, stamp_ns, values)`` in log order with :meth:`add`; completed rows come out of
+    :meth:`add` and :meth:`finish` as lists of ``(stamp_ns, {role: values})`` in stamp order.
+
+    - ``'exact'`` (lock-step): a row is the plant state stamped t_k and every other topic's
+      message stamped t_k; a plant state is decided once every topic has shown a stamp >= t_k
+      (or the bag ended); without all messages at t_k the row is dropped.
+    - ``'hold'`` (real time): a row per plant state, every other topic's newest message stamped
+      <= t_k held (zero-order hold); plant states before every topic has a sample are dropped.
+
+    Within a topic, a message whose stamp is not above that topic's previous one (a duplicate or
+    out-of-order message) is skipped: the first message of a stamp is kept, as in
+    :func:`read_run_bag`; loss accounting reports them. If some topic stops while the plant goes on,
+    at most ``max_pending`` plant states wait before they are decided with what is known.
+    """
+
+    def __init__(self, mode: str, max_pending: int = 10_000) -> None:
+        if mode not in ('exact', 'hold'):
+            raise ValueError(f"StreamJoiner: mode must be 'exact' or 'hold', got {mode!r}")
+        self.mode = mode
+        self.max_pending = max_pending
+        self._others = [r for r in ROLES if r != 'plant_state']
+        self._queues: dict[str, deque[tuple[int, tuple[float, ...]]]] = {r: deque() for r in ROLES}
+        self._last: dict[str, int | None] = {r: None for r in ROLES}
+        self._held: dict[str, tuple[int, tuple[float, ...]] | None] = {r: None for r in ROLES}
+        self.rows = 0
+        self.dropped_rows = 0
+        self.skipped_messages = 0
+
+    def add(self, role: str, stamp_ns: int, values: tuple[float, ...]) -> list[tuple[int, dict[str, tuple[float, ...]]]]:
+        last = self._last[role]
+        if last is not None and stamp_ns <= last:
+            self.skipped_messages += 1
+            return []
+        self._last[role] = stamp_ns
+        self._queues[role].append((stamp_ns, values))
+        return self._drain(final=False)
+
+    def finish(self) -> list[tuple[int, dict[str, tuple[float, ...]]]]:
+        """Decide every waiting plant state (the bag has ended)."""
+        return self._drain(final=True)
+
+    def _drain(self, final: bool) -> list[tuple[int, dict[str, tuple[float, ...]]]]:
+        out: list[tuple[int, dict[str, tuple[float, ...]]]] = []
+        plant = self._queues['plant_state']
+        while plant:
+            stamp, values = plant[0]
+            force = final or len(plant) > self.max_pending
+            if not force and any(self._last[r] is None or self._last[r] < stamp for r in self._others):
+                break  # some topic may still deliver a message stamped <= t_k
+            plant.popleft()
+            row: dict[str, tuple[float, ...]] | None = {'plant_state': values}
+            for r in self._others:
+                q = self._queues[r]
+                if self.mode == 'exact':
+                    while q and q[0][0] < stamp:
+                        q.popleft()
+                        self.dropped_rows += 1  # a stamp this topic has and the plant has not
+                    if q and q[0][0] == stamp and row is not None:
+                        row[r] = q.popleft()[1]
+                    elif row is not None:
+                        row = None
+                else:
+                    while q and q[0][0] <= stamp:
+                        self._held[r] = q.popleft()
+                    held = self._held[r]
+                    if held is None:
+                        row = None
+                    elif row is not None:
+                        row[r] = held[1]
+            if row is None or len(row) != len(ROLES):
+                self.dropped_rows += 1
+                continue
+            self.rows += 1
+            out.append((stamp, row))
+        return out

@@ -8,12 +8,13 @@ given, a second block with the improvement of each run over the baseline in %.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import PurePath
 
 #: Metric key suffix -> unit, longest first so that ``_m_s2`` wins over ``_m_s`` and ``_s``.
 UNIT_SUFFIXES: tuple[tuple[str, str], ...] = (
     ('_n_s_per_m', 'N*s/m'),
+    ('_m_s175', 'm/s^1.75'),
     ('_n_per_m', 'N/m'),
     ('_percent', '%'),
     ('_m_s2', 'm/s^2'),
@@ -21,10 +22,16 @@ UNIT_SUFFIXES: tuple[tuple[str, str], ...] = (
     ('_hz', 'Hz'),
     ('_kg', 'kg'),
     ('_pa', 'Pa'),
+    ('_m3', 'm^3'),
     ('_n', 'N'),
     ('_m', 'm'),
     ('_s', 's'),
+    ('_w', 'W'),
+    ('_j', 'J'),
 )
+
+#: A metric value: a number, or text (the comfort category); None where a run lacks it.
+MetricValue = float | int | str
 
 #: Footer stating the sign convention of the improvement block (metrics.improvements).
 SIGN_CONVENTION = (
@@ -32,11 +39,19 @@ SIGN_CONVENTION = (
     '(min tire load): positive = better than the baseline'
 )
 
+#: Second footer line: which metrics get no improvement.
+NO_DIRECTION_NOTE = (
+    'metrics without a better direction (energies, mean power, times, frequencies, coherence, '
+    'signed peaks, comfort category) get no improvement'
+)
+
 _MISSING = '-'
 
 
 def metric_label(key: str) -> str:
     """Human-readable row label of a metric key: words and unit, ``[-]`` when dimensionless."""
+    if key.endswith('_category'):
+        return f'{key.replace("_", " ")} [text]'  # a label, not a unit suffix to strip
     for suffix, unit in UNIT_SUFFIXES:
         if key.endswith(suffix) and len(key) > len(suffix):
             return f'{key[: -len(suffix)].replace("_", " ")} [{unit}]'
@@ -48,10 +63,17 @@ def metric_name(key: str) -> str:
     return metric_label(key).rsplit(' [', 1)[0]
 
 
-def format_value(value: float | None) -> str:
-    """A metric value to 4 significant digits (``n/a`` for NaN, ``-`` when absent)."""
+def format_value(value: MetricValue | None) -> str:
+    """A metric value to 4 significant digits (``n/a`` for NaN, ``-`` when absent).
+
+    Integers (counts) are printed whole; text (the comfort category) as it is.
+    """
     if value is None:
         return _MISSING
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (int, bool)):
+        return str(int(value))
     if math.isnan(value):
         return 'n/a'
     return f'{value:.4g}'
@@ -86,23 +108,31 @@ def column_labels(labels: Iterable[str]) -> list[str]:
 
 
 def format_metrics_table(
-    runs: Mapping[str, Mapping[str, float]],
+    runs: Mapping[str, Mapping[str, MetricValue]],
     improvements: Mapping[str, Mapping[str, float]] | None,
     *,
     baseline: str | None = None,
+    sections: Sequence[tuple[str, Mapping[str, Sequence[str]]]] = (),
+    footer: Sequence[str] = (),
 ) -> str:
     """Format metrics of several runs as a text table, one column per run.
 
     Parameters
     ----------
-    runs : mapping of str to (mapping of str to float)
+    runs : mapping of str to (mapping of str to float, int or str)
         Column label (a bag path, a scenario name, anything) -> metric key -> value. Rows are the
-        union of the metric keys in first-seen order; a run without a metric shows ``-``.
+        union of the metric keys in first-seen order; a run without a metric shows ``-``; text
+        values are shown as they are.
     improvements : mapping of str to (mapping of str to float), optional
         Column label -> metric key -> improvement in % over the baseline (positive = better).
         Columns without an entry (the baseline) show ``-``. None: no improvement block.
     baseline : str, optional
         Label of the baseline column, marked ``(baseline)`` in the heading.
+    sections : sequence of (title, mapping of row label to cells)
+        Further blocks after the metrics (e.g. message loss): a title row, then one row per
+        entry with one text cell per run, in the order of ``runs``.
+    footer : sequence of str
+        Lines printed after the table (before the sign convention).
 
     Returns
     -------
@@ -131,6 +161,10 @@ def format_metrics_table(
             )
             for key in improved
         )
+    for title, rows in sections:
+        body.append(('', [''] * len(labels)))
+        body.append((title, [''] * len(labels)))
+        body.extend((f'  {name}', [str(c) for c in cells]) for name, cells in rows.items())
 
     first = max([len('metric')] + [len(name) for name, _ in body])
     widths = [max([len(h)] + [len(cells[i]) for _, cells in body]) for i, h in enumerate(headings)]
@@ -142,7 +176,9 @@ def format_metrics_table(
         '  '.join([name.ljust(first)] + [c.rjust(w) for c, w in zip(cells, widths)]).rstrip()
         for name, cells in body
     )
-    if improvements is not None:
+    if footer or improvements is not None:
         lines.append('')
-        lines.append(SIGN_CONVENTION)
+    lines.extend(footer)
+    if improvements is not None:
+        lines.append(SIGN_CONVENTION)  # last, so it is the line that answers "which sign is better"
     return '\n'.join(lines)

@@ -51,7 +51,9 @@ def test_json_has_improvement_with_the_right_sign(bags: dict[str, Path], capsys:
     passive, skyhook = str(bags['passive']), str(bags['skyhook'])
     assert main([passive, skyhook, '--baseline', passive, '--json']) == 0
     doc = json.loads(capsys.readouterr().out)
-    assert set(doc) == {'runs', 'baseline', 'improvement_percent'}
+    # The JSON grew the loss section, units, the sign convention and how each bag was read.
+    assert {'runs', 'baseline', 'improvement_percent'} <= set(doc)
+    assert set(doc) == {'runs', 'baseline', 'improvement_percent', 'sign_convention', 'units', 'loss', 'loss_rule', 'bags'}
     assert doc['baseline'] == passive
     assert set(doc['runs']) == {passive, skyhook}
     assert set(doc['improvement_percent']) == {skyhook}

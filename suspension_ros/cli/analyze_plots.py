@@ -1,0 +1,285 @@
+"""PNG figures of ``suspension-analyze --plots DIR`` (matplotlib, Agg, imported only when asked).
+
+Figures (every axis labelled with its unit; all bags overlaid):
+
+- ``timeseries.png``: road height, body displacement, body acceleration, suspension travel,
+  tire force and actuator force against time. For a streamed bag: the bounded transient window
+  (``TRANSIENT_PRE_S`` before the road event, ``TRANSIENT_WINDOW_S`` after), not the whole hour.
+- ``psd.png``: Welch PSDs (10 s Hann segments, 50 % overlap) of body acceleration, travel and tire
+  force. A streamed bag: the whole bag's Welch sums.
+- ``transmissibility.png``: H1 estimates body acceleration / road height and body displacement /
+  road height, with the coherence, for bags whose road is broadband (:func:`broadband_road`);
+  skipped with a note otherwise.
+- ``comparison.png``: improvement over the baseline in % (positive = better) of the main metrics,
+  one bar group per bag; only with ``--baseline``.
+
+Figures are built on :class:`matplotlib.figure.Figure` (no pyplot, so no global state and no
+display) and saved through the Agg canvas.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from suspension_ros.cli.table import column_labels, metric_label
+from suspension_ros.core.run_record import RunRecord
+from suspension_ros.metrics.spectra import h1_transmissibility, welch_psd
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from suspension_ros.cli.analyze import BagAnalysis
+
+__all__ = [
+    'COMPARISON_KEYS',
+    'BROADBAND_MIN_COVERAGE',
+    'BROADBAND_MIN_SEGMENTS',
+    'Spectra',
+    'broadband_road',
+    'comparison_figure',
+    'psd_figure',
+    'spectra_of',
+    'timeseries_figure',
+    'transmissibility_figure',
+    'write_plots',
+]
+
+#: Main metrics of the comparison bars.
+COMPARISON_KEYS = (
+    'wk_rms_m_s2',
+    'wd_rms_m_s2',
+    'wk_vdv_m_s175',
+    'wd_vdv_m_s175',
+    'rms_dynamic_tire_load_n',
+    'min_tire_load_n',
+    'rms_suspension_travel_m',
+    'max_suspension_travel_m',
+    'body_settling_time_s',
+    'rms_actuator_force_n',
+)
+
+#: Broadband band, Hz: where a quarter car's body and wheel modes lie.
+BROADBAND_BAND_HZ = (0.5, 20.0)
+#: Broadband: fraction of the band's PSD bins within 40 dB of the band's largest road PSD bin.
+BROADBAND_MIN_COVERAGE = 0.8
+#: Broadband: Welch segments needed (with one segment the coherence is 1 by construction).
+BROADBAND_MIN_SEGMENTS = 4
+#: Broadband: mean coherence road -> body displacement over the band.
+BROADBAND_MIN_COHERENCE = 0.5
+
+_SEGMENT_S = 10.0
+
+
+@dataclass
+class Spectra:
+    """Spectra of one bag: PSDs of the road and the outputs, H1 road -> outputs, segment count."""
+
+    f_hz: np.ndarray
+    road_psd: np.ndarray
+    acc_psd: np.ndarray
+    travel_psd: np.ndarray
+    tire_psd: np.ndarray
+    h_disp: np.ndarray
+    h_acc: np.ndarray
+    coherence_disp: np.ndarray
+    coherence_acc: np.ndarray
+    segments: int
+
+
+def _segments(n: int, fs_hz: float) -> int:
+    nperseg = max(8, min(n, int(round(_SEGMENT_S * fs_hz))))
+    step = nperseg - nperseg // 2
+    return 1 + max(0, (n - nperseg) // step)
+
+
+def spectra_of(analysis: BagAnalysis) -> Spectra | None:
+    """The bag's spectra: from the streamed Welch sums, or computed on the in-memory record."""
+    acc = analysis.spectra
+    if acc is not None and acc.segments > 0:
+        t_disp, t_acc = acc.transmissibility(0), acc.transmissibility(1)
+        return Spectra(
+            acc.f_hz, acc.input_psd(), acc.output_psd(1), acc.output_psd(2), acc.output_psd(3),
+            t_disp.h, t_acc.h, t_disp.coherence, t_acc.coherence, acc.segments,
+        )
+    rec = analysis.record
+    if len(rec) < 16:
+        return None
+    fs = (len(rec) - 1) / float(rec.time_s[-1] - rec.time_s[0])
+    f, road = welch_psd(rec.road_height_m, fs, _SEGMENT_S)
+    _, a = welch_psd(rec.body_acceleration_m_s2, fs, _SEGMENT_S)
+    _, d = welch_psd(rec.deflection_m, fs, _SEGMENT_S)
+    _, ft = welch_psd(rec.tire_force_n, fs, _SEGMENT_S)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        h_d = h1_transmissibility(rec.road_height_m, rec.sprung_position_m, fs, _SEGMENT_S)
+        h_a = h1_transmissibility(rec.road_height_m, rec.body_acceleration_m_s2, fs, _SEGMENT_S)
+    return Spectra(f, road, a, d, ft, h_d.h, h_a.h, h_d.coherence, h_a.coherence, _segments(len(rec), fs))
+
+
+def broadband_road(spectra: Spectra | None) -> tuple[bool, str]:
+    """Whether the road excites the band broadly enough for H1, and why not.
+
+    Rule (ours; ISO and the seeds give none): at least ``BROADBAND_MIN_SEGMENTS`` Welch
+    segments; in 0.5-20 Hz at least ``BROADBAND_MIN_COVERAGE`` of the road PSD bins within 40 dB
+    of the band's largest (a sine or a single bump concentrates its energy, a sweep or random
+    road does not); and a mean coherence road -> body displacement of at least
+    ``BROADBAND_MIN_COHERENCE`` over those bins.
+    """
+    if spectra is None:
+        return False, 'record too short'
+    if spectra.segments < BROADBAND_MIN_SEGMENTS:
+        return False, f'{spectra.segments} Welch segment(s) of {_SEGMENT_S:g} s, need {BROADBAND_MIN_SEGMENTS}'
+    lo, hi = BROADBAND_BAND_HZ
+    band = (spectra.f_hz >= lo) & (spectra.f_hz <= hi)
+    road = spectra.road_psd[band]
+    if road.size == 0 or not np.any(road > 0.0):
+        return False, 'no road input in 0.5-20 Hz'
+    coverage = float(np.mean(road >= 1e-4 * np.max(road)))
+    if coverage < BROADBAND_MIN_COVERAGE:
+        return False, f'road PSD covers {coverage:.0%} of 0.5-20 Hz within 40 dB, need {BROADBAND_MIN_COVERAGE:.0%}'
+    coherence = float(np.nanmean(spectra.coherence_disp[band]))
+    if coherence < BROADBAND_MIN_COHERENCE:
+        return False, f'mean coherence {coherence:.2f} in 0.5-20 Hz, need {BROADBAND_MIN_COHERENCE}'
+    return True, ''
+
+
+def _new_figure(rows: int, cols: int = 1, height_per_row: float = 2.2) -> tuple[Figure, np.ndarray]:
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9.0, max(3.0, height_per_row * rows)), layout='constrained')
+    axes = np.atleast_1d(fig.subplots(rows, cols, squeeze=False).ravel())
+    return fig, axes
+
+
+_TIMESERIES = (
+    ('road_height_m', 'road height [m]'),
+    ('sprung_position_m', 'body displacement [m]'),
+    ('body_acceleration_m_s2', 'body acceleration [m/s^2]'),
+    ('deflection_m', 'suspension travel [m]'),
+    ('tire_force_n', 'tire force [N]'),
+    ('actuator_force_n', 'actuator force [N]'),
+)
+
+
+def timeseries_figure(records: Mapping[str, RunRecord]) -> Figure:
+    """Time series of every bag overlaid, one subplot per signal."""
+    fig, axes = _new_figure(len(_TIMESERIES))
+    labels = column_labels(list(records))
+    for (name, ylabel), ax in zip(_TIMESERIES, axes):
+        for label, rec in zip(labels, records.values()):
+            ax.plot(rec.time_s, getattr(rec, name), label=label, linewidth=0.8)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel('time [s]')
+    axes[0].legend(loc='best', fontsize='small')
+    fig.suptitle('time series')
+    return fig
+
+
+def psd_figure(spectra: Mapping[str, Spectra]) -> Figure:
+    """Welch PSDs of body acceleration, travel and tire force, every bag overlaid (log-log)."""
+    fig, axes = _new_figure(3)
+    rows = (
+        ('acc_psd', 'body acceleration PSD [(m/s^2)^2/Hz]'),
+        ('travel_psd', 'suspension travel PSD [m^2/Hz]'),
+        ('tire_psd', 'tire force PSD [N^2/Hz]'),
+    )
+    labels = column_labels(list(spectra))
+    for (name, ylabel), ax in zip(rows, axes):
+        for label, sp in zip(labels, spectra.values()):
+            keep = sp.f_hz > 0.0
+            ax.loglog(sp.f_hz[keep], np.maximum(getattr(sp, name)[keep], 1e-30), label=label, linewidth=0.8)
+        ax.set_ylabel(ylabel)
+        ax.set_xlim(0.1, 100.0)
+        ax.grid(True, which='both', alpha=0.3)
+    axes[-1].set_xlabel('frequency [Hz]')
+    axes[0].legend(loc='best', fontsize='small')
+    fig.suptitle('power spectral densities (Welch, 10 s Hann segments)')
+    return fig
+
+
+def transmissibility_figure(spectra: Mapping[str, Spectra]) -> Figure:
+    """H1 magnitudes body acceleration / road and body displacement / road, and coherence."""
+    fig, axes = _new_figure(3)
+    labels = column_labels(list(spectra))
+    for label, sp in zip(labels, spectra.values()):
+        keep = (sp.f_hz > 0.0) & (sp.f_hz <= 100.0)
+        f = sp.f_hz[keep]
+        axes[0].loglog(f, np.abs(sp.h_acc[keep]), label=label, linewidth=0.8)
+        axes[1].loglog(f, np.abs(sp.h_disp[keep]), label=label, linewidth=0.8)
+        axes[2].semilogx(f, sp.coherence_disp[keep], label=f'{label}: displacement', linewidth=0.8)
+        axes[2].semilogx(f, sp.coherence_acc[keep], label=f'{label}: acceleration', linewidth=0.8, linestyle='--')
+    axes[0].set_ylabel('|body acceleration / road| [1/s^2]')
+    axes[1].set_ylabel('|body displacement / road| [-]')
+    axes[2].set_ylabel('coherence [-]')
+    axes[2].set_ylim(0.0, 1.05)
+    for ax in axes:
+        ax.grid(True, which='both', alpha=0.3)
+    axes[-1].set_xlabel('frequency [Hz]')
+    axes[0].legend(loc='best', fontsize='small')
+    axes[2].legend(loc='best', fontsize='small')
+    fig.suptitle('transmissibility from the road height (H1 = G_uy / G_uu)')
+    return fig
+
+
+def comparison_figure(gains: Mapping[str, Mapping[str, float]], baseline: str) -> Figure:
+    """Bars of the improvement in % over the baseline (positive = better) of the main metrics."""
+    keys = [k for k in COMPARISON_KEYS if any(np.isfinite(g.get(k, np.nan)) for g in gains.values())]
+    fig, axes = _new_figure(1, height_per_row=4.5)
+    ax = axes[0]
+    labels = column_labels(list(gains))
+    width = 0.8 / max(1, len(gains))
+    x = np.arange(len(keys))
+    for i, (label, g) in enumerate(zip(labels, gains.values())):
+        values = [g.get(k, np.nan) for k in keys]
+        ax.bar(x + (i - (len(gains) - 1) / 2) * width, np.nan_to_num(values), width, label=label)
+    ax.axhline(0.0, color='black', linewidth=0.8)
+    ax.set_xticks(x, [metric_label(k) for k in keys], rotation=30, ha='right', fontsize='small')
+    ax.set_ylabel('improvement over baseline [%] (positive = better)')
+    ax.set_xlabel('metric')
+    ax.legend(loc='best', fontsize='small')
+    ax.grid(True, axis='y', alpha=0.3)
+    fig.suptitle(f'improvement over {column_labels([baseline])[0]}')
+    return fig
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig)  # attach the Agg canvas: no display needed
+    fig.savefig(path, dpi=110)
+    return path
+
+
+def write_plots(
+    analyses: Mapping[str, BagAnalysis],
+    out_dir: str | Path,
+    *,
+    baseline: str | None = None,
+    gains: Mapping[str, Mapping[str, float]] | None = None,
+) -> list[str]:
+    """Write the PNG figures into ``out_dir`` (created); returns note lines (files, skips)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    notes: list[str] = []
+    written = [_save(timeseries_figure({bag: a.record for bag, a in analyses.items()}), out / 'timeseries.png')]
+    spectra = {bag: sp for bag, a in analyses.items() if (sp := spectra_of(a)) is not None}
+    if spectra:
+        written.append(_save(psd_figure(spectra), out / 'psd.png'))
+    broad: dict[str, Spectra] = {}
+    for bag, sp in spectra.items():
+        ok, why = broadband_road(sp)
+        if ok:
+            broad[bag] = sp
+        else:
+            notes.append(f'{bag}: transmissibility plot skipped: road not broadband ({why})')
+    if broad:
+        written.append(_save(transmissibility_figure(broad), out / 'transmissibility.png'))
+    if baseline is not None and gains:
+        written.append(_save(comparison_figure(gains, baseline), out / 'comparison.png'))
+    notes.append('plots written: ' + ', '.join(str(p) for p in written))
+    return notes
