@@ -67,6 +67,7 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
     rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     stop = _StopRequest()
     node: Node | None = None
+    executor: SingleThreadedExecutor | None = None
     try:
         node = make_node()
         executor = SingleThreadedExecutor()
@@ -82,6 +83,12 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
     except (KeyboardInterrupt, ExternalShutdownException):
         return int(getattr(node, 'exit_code', 0)) if node is not None else 0
     finally:
+        # Out of the executor first: destroying a node the executor still holds can spin for ever
+        # in destroy_when_not_in_use (seen once in ~44 graph runs).
+        if executor is not None:
+            if node is not None:
+                executor.remove_node(node)
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
