@@ -170,6 +170,20 @@ class _Columns:
     def __init__(self, channels: tuple[str, ...]) -> None:
         self.stamps = array('q')
         self.values = tuple(array('d') for _ in channels)
+        #: The actuator's own named channels (``mass_flow_kg_s`` ...), NaN where a message lacks one.
+        self.named: dict[str, array] = {}
+
+    def append_named(self, named: Mapping[str, float]) -> None:
+        """Model channels of the message just appended (call right after :meth:`append`)."""
+        row = len(self.stamps) - 1
+        for name, value in named.items():
+            column = self.named.get(name)
+            if column is None:
+                column = self.named[name] = array('d', [float('nan')] * row)
+            column.append(value)
+        for name, column in self.named.items():
+            if len(column) < row + 1:
+                column.append(float('nan'))
 
     def append(self, stamp_ns: int, values: tuple[float, ...]) -> None:
         self.stamps.append(stamp_ns)
@@ -409,6 +423,10 @@ def _read(
                 f'contract of {ROLES[role].name}: {detail}'
             ) from None
         columns[role].append(stamp_ns, values)
+        if role == 'actuator_state':
+            output = contract.actuator_from_fields(_joint_state_fields(message))
+            if output.channels:
+                columns[role].append_named(dict(output.channels))
 
     record, dropped, duplicates = _join(path, columns, resolved)
     # The contract defines the reading as a + g; remove the offset it adds for zero acceleration
@@ -479,6 +497,11 @@ def _join(path: Path, columns: dict[str, _Columns], resolved: dict[str, str]) ->
         for channel, values in zip(ROLE_CHANNELS[role], columns[role].values):
             target = 'body_acceleration_m_s2' if channel == 'imu_specific_force_z' else channel
             setattr(record, target, np.frombuffer(values, dtype=np.float64)[rows].copy())
+    named = columns['actuator_state'].named
+    rows = rows_of['actuator_state']
+    record.actuator_channels = {
+        name: np.frombuffer(values, dtype=np.float64)[rows].copy() for name, values in named.items()
+    }
     record.extra['join'] = join
     return record, int(every.size - timeline.size) if join == 'exact' else int(plant_stamps.size - timeline.size), int(duplicates)
 

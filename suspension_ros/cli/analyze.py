@@ -131,7 +131,16 @@ def analyze_bag_in_memory(
     record = read_run_bag(path, topics=topics, namespace=namespace)
     ride = ride_metrics(record)
     metrics: dict[str, MetricValue] = {k: ride[k] for k in RIDE_EXTRA_KEYS}
-    metrics.update(full_metrics(record, **_metric_options(weighting, clearances)))  # type: ignore[arg-type]
+    # Air consumed where a pneumatic actuator reports its mass flow (positive from the supply).
+    flow = record.actuator_channels.get('mass_flow_kg_s')
+    options = _metric_options(weighting, clearances)
+    if flow is not None and np.all(np.isfinite(flow)):
+        options['mass_flow_kg_s'] = flow
+    # Oil consumed where a hydraulic valve reports its supply flow.
+    supply = record.actuator_channels.get('supply_flow_m3_s')
+    if supply is not None and np.all(np.isfinite(supply)):
+        options['volume_flow_m3_s'] = supply
+    metrics.update(full_metrics(record, **options))  # type: ignore[arg-type]
     lockstep = record.extra.get('join') == 'exact'
     stamps = np.round(record.time_s * NS_PER_S).astype(np.int64)
     if stamps.size < 2:

@@ -305,6 +305,8 @@ class HydraulicCylinder:
                 ('spool_position_m', xv * self.spool_max_m),
                 ('flow_a_m3_s', qa),
                 ('flow_b_m3_s', qb),
+                # The edge open to the supply: P -> B for a positive spool, P -> A for a negative one.
+                ('supply_flow_m3_s', qb if xv >= 0.0 else qa),
             ),
             pressures_pa=(('a', pa), ('b', pb)),
         )
