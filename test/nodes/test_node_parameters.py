@@ -33,10 +33,9 @@ ROS_TYPE = {
     tuple: ParameterType.PARAMETER_STRING_ARRAY,
 }
 #: Double arrays (a schema type newer than the others).
-FLOAT_ARRAY = getattr(schema, 'FloatArray', None)
-if FLOAT_ARRAY is not None:
-    ROS_TYPE[FLOAT_ARRAY] = ParameterType.PARAMETER_DOUBLE_ARRAY
-ARRAY_TYPES = tuple(t for t in (tuple, FLOAT_ARRAY) if t is not None)
+FLOAT_ARRAY = schema.FloatArray
+ROS_TYPE[FLOAT_ARRAY] = ParameterType.PARAMETER_DOUBLE_ARRAY
+ARRAY_TYPES = (tuple, FLOAT_ARRAY)
 MASS = {s.name: s for s in specs_of(QuarterCarParams)}['sprung_mass_kg']
 
 
@@ -161,11 +160,8 @@ def test_cross_parameter_check_applies(make_node: Any) -> None:
         declare_group(node, SharedParams)
 
 
-@pytest.mark.skipif(FLOAT_ARRAY is None, reason='no double-array parameters in this schema')
 def test_double_array_override_comes_back_as_tuple_of_float(make_node: Any) -> None:
-    spec = next((s for s in specs_of(QuarterCarParams) if s.type is FLOAT_ARRAY), None)
-    if spec is None:
-        pytest.skip('QuarterCarParams has no double array')
+    spec = next(s for s in specs_of(QuarterCarParams) if s.type is FLOAT_ARRAY)
     node = make_node(**{spec.name: [float(v) for v in spec.default]})
     value = getattr(declare_group(node, QuarterCarParams), spec.name)
     assert type(value) is tuple and all(type(v) is float for v in value)
