@@ -45,15 +45,11 @@ from suspension_ros.metrics.actuator_metrics import ActuatorAccumulator
 from suspension_ros.metrics.basic import peak
 from suspension_ros.metrics.comparison import full_improvements
 from suspension_ros.metrics.iso2631 import RunningComfortMeter
+from suspension_ros.metrics.ride import (
+    actuator_entries, comfort_entries, road_holding_entries, transient_entries, travel_entries,
+)
 from suspension_ros.metrics.road_holding import RoadHoldingAccumulator
 from suspension_ros.metrics.spectra import SpectrumAccumulator, band_rms, h1_transmissibility, welch_psd
-from suspension_ros.metrics.transients import (
-    Peaks,
-    damping_ratio_from_decrement,
-    find_peaks_about,
-    log_decrement,
-    settling_time_s,
-)
 
 PROG = 'suspension-analyze'
 EXIT_LOSS = 1
@@ -271,90 +267,22 @@ class _StreamMetrics:
             'peak_body_acceleration_m_s2': self._peak_a,
             'peak_body_displacement_m': self._peak_zs,
         }
-        iso = self.comfort.result()
-        p = iso.weighting + '_'
-        out.update(
-            {
-                p + 'rms_m_s2': iso.a_w_m_s2,
-                p + 'peak_m_s2': iso.peak_m_s2,
-                p + 'crest_factor': iso.crest_factor,
-                p + 'mtvv_m_s2': iso.mtvv_m_s2,
-                p + 'vdv_m_s175': iso.vdv_m_s175,
-                p + 'mtvv_ratio': iso.mtvv_ratio,
-                p + 'vdv_ratio': iso.vdv_ratio,
-                'comfort_category': ' / '.join(iso.comfort),
-            }
-        )
+        out.update(comfort_entries(self.comfort.result()))
         h = self.holding
         w = static_load_n if static_load_n is not None else h.mean_tire_force_n
-        rms_dyn = h.rms_dynamic_tire_load_n(w)
-        lo = h.lift_off()
-        out.update(
-            {
-                'rms_dynamic_tire_load_n': rms_dyn,
-                'dynamic_tire_load_ratio': rms_dyn / w if w > 0.0 else float('nan'),
-                'min_tire_load_n': h.min_tire_load_n,
-                'lift_off_count': lo.count,
-                'lift_off_time_s': lo.time_s,
-                'lift_off_fraction': lo.fraction,
-                'longest_lift_off_s': lo.longest_s,
-            }
-        )
-        tr = h.travel()
+        out.update(road_holding_entries(h.rms_dynamic_tire_load_n(w), w, h.min_tire_load_n, h.lift_off()))
         t_c, t_r = h.bump_stop_time_s() if self.has_clearances else (float('nan'), float('nan'))
-        out.update(
-            {
-                'rms_suspension_travel_m': tr.rms_m,
-                'mptp_suspension_travel_m': tr.mptp_m,
-                'max_suspension_travel_m': tr.max_abs_m,
-                'max_extension_m': tr.max_extension_m,
-                'max_compression_m': tr.max_compression_m,
-                'compression_bump_stop_time_s': t_c,
-                'rebound_bump_stop_time_s': t_r,
-            }
-        )
+        out.update(travel_entries(h.travel(), t_c, t_r))
         out.update(self._transients())
-        f_rms, f_peak = self.actuator.force_statistics()
-        e = self.actuator.energy()
-        out.update(
-            {
-                'rms_actuator_force_n': f_rms,
-                'peak_actuator_force_n': f_peak,
-                'mean_actuator_power_w': e.mean_power_w,
-                'peak_actuator_power_w': e.peak_power_w,
-                'actuator_energy_positive_j': e.positive_j,
-                'actuator_energy_negative_j': e.negative_j,
-                'actuator_energy_net_j': e.net_j,
-            }
-        )
+        out.update(actuator_entries(self.actuator.force_statistics(), self.actuator.energy()))
         out.update(self._spectral())
         return out
 
     def _transients(self) -> dict[str, MetricValue]:
         # Same rules as full_metrics, on the bounded window (whole record when it fits).
         rec = self.window.record()
-        t, zs = rec.time_s, rec.sprung_position_m
-        t_event = self.window.t_event_s if self.window.t_event_s is not None else float(t[0])
-        out: dict[str, MetricValue] = {}
-        pk = find_peaks_about(zs, t)
-        after = pk.time_s >= t_event
-        amps, times = pk.amplitude[after], pk.time_s[after]
-        for i in range(3):
-            out[f'body_peak_{i + 1}_m'] = float(amps[i]) if i < amps.size else float('nan')
-            out[f'body_peak_{i + 1}_time_s'] = float(times[i]) if i < times.size else float('nan')
-        if np.any(zs != zs[0]):
-            settle = settling_time_s(zs, t, t_event_s=t_event)
-            delta = log_decrement(Peaks(amps, times, pk.reference))
-        else:
-            settle, delta = 0.0, float('nan')
-        out['body_settling_time_s'] = settle
-        out['body_log_decrement'] = delta
-        out['body_damping_ratio'] = damping_ratio_from_decrement(delta) if np.isfinite(delta) else float('nan')
-        acc = rec.body_acceleration_m_s2
-        acc_peaks = find_peaks_about(acc, t, reference=0.0).amplitude if np.any(acc != 0.0) else np.zeros(0)
-        for i in range(2):
-            out[f'body_acceleration_peak_{i + 1}_m_s2'] = float(acc_peaks[i]) if i < acc_peaks.size else float('nan')
-        return out
+        t_event = self.window.t_event_s if self.window.t_event_s is not None else float(rec.time_s[0])
+        return dict(transient_entries(rec.time_s, rec.sprung_position_m, rec.body_acceleration_m_s2, t_event))
 
     def _spectral(self) -> dict[str, MetricValue]:
         out: dict[str, MetricValue] = {}

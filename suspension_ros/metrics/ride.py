@@ -12,10 +12,10 @@ from __future__ import annotations
 import numpy as np
 
 from suspension_ros.core.run_record import RunRecord
-from suspension_ros.metrics.actuator_metrics import actuator_energy, consumption, force_statistics
+from suspension_ros.metrics.actuator_metrics import ActuatorEnergy, actuator_energy, consumption, force_statistics
 from suspension_ros.metrics.basic import mptp, peak, rms
-from suspension_ros.metrics.iso2631 import comfort_metrics
-from suspension_ros.metrics.road_holding import bump_stop_time_s, lift_off, travel_metrics
+from suspension_ros.metrics.iso2631 import ComfortMetrics, comfort_metrics
+from suspension_ros.metrics.road_holding import LiftOff, TravelMetrics, bump_stop_time_s, lift_off, travel_metrics
 from suspension_ros.metrics.spectra import band_rms, h1_transmissibility, welch_psd
 from suspension_ros.metrics.transients import (
     Peaks,
@@ -80,6 +80,93 @@ LOWER_IS_BETTER = frozenset(
 HIGHER_IS_BETTER = frozenset({'min_tire_load_n'})
 
 
+def comfort_entries(iso: ComfortMetrics) -> dict[str, float | str]:
+    """ISO 2631-1 results as metric entries (keys prefixed by the weighting, ``wk_`` or ``wd_``)."""
+    p = iso.weighting + '_'
+    return {
+        p + 'rms_m_s2': iso.a_w_m_s2,
+        p + 'peak_m_s2': iso.peak_m_s2,
+        p + 'crest_factor': iso.crest_factor,
+        p + 'mtvv_m_s2': iso.mtvv_m_s2,
+        p + 'vdv_m_s175': iso.vdv_m_s175,
+        p + 'mtvv_ratio': iso.mtvv_ratio,
+        p + 'vdv_ratio': iso.vdv_ratio,
+        'comfort_category': ' / '.join(iso.comfort),
+    }
+
+
+def road_holding_entries(
+    rms_dynamic_n: float, static_load_n: float, min_load_n: float, lo: LiftOff
+) -> dict[str, float | int]:
+    """Dynamic tire load (N and ratio to the static load), minimum load and lift-off entries."""
+    return {
+        'rms_dynamic_tire_load_n': rms_dynamic_n,
+        'dynamic_tire_load_ratio': rms_dynamic_n / static_load_n if static_load_n > 0.0 else float('nan'),
+        'min_tire_load_n': min_load_n,
+        'lift_off_count': lo.count,
+        'lift_off_time_s': lo.time_s,
+        'lift_off_fraction': lo.fraction,
+        'longest_lift_off_s': lo.longest_s,
+    }
+
+
+def travel_entries(tr: TravelMetrics, compression_stop_s: float, rebound_stop_s: float) -> dict[str, float]:
+    """Suspension travel entries (m) and the time on each bump stop (s, NaN without clearances)."""
+    return {
+        'rms_suspension_travel_m': tr.rms_m,
+        'mptp_suspension_travel_m': tr.mptp_m,
+        'max_suspension_travel_m': tr.max_abs_m,
+        'max_extension_m': tr.max_extension_m,
+        'max_compression_m': tr.max_compression_m,
+        'compression_bump_stop_time_s': compression_stop_s,
+        'rebound_bump_stop_time_s': rebound_stop_s,
+    }
+
+
+def transient_entries(
+    t_s: np.ndarray, body_m: np.ndarray, body_acceleration_m_s2: np.ndarray, t_event_s: float,
+    settling_band_fraction: float = 0.05,
+) -> dict[str, float]:
+    """Body peaks A_i with times, settling time, log decrement and damping ratio, acceleration peaks.
+
+    Peaks before ``t_event_s`` are the settled start, not the response, and are left out.
+    """
+    out: dict[str, float] = {}
+    pk = find_peaks_about(body_m, t_s)
+    after = pk.time_s >= t_event_s
+    amps, times = pk.amplitude[after], pk.time_s[after]
+    for i in range(3):
+        out[f'body_peak_{i + 1}_m'] = float(amps[i]) if i < amps.size else float('nan')
+        out[f'body_peak_{i + 1}_time_s'] = float(times[i]) if i < times.size else float('nan')
+    if np.any(body_m != body_m[0]):
+        settle = settling_time_s(body_m, t_s, band_fraction=settling_band_fraction, t_event_s=t_event_s)
+        delta = log_decrement(Peaks(amps, times, pk.reference))
+    else:
+        settle, delta = 0.0, float('nan')
+    out['body_settling_time_s'] = settle
+    out['body_log_decrement'] = delta
+    out['body_damping_ratio'] = damping_ratio_from_decrement(delta) if np.isfinite(delta) else float('nan')
+    acc = body_acceleration_m_s2
+    acc_peaks = find_peaks_about(acc, t_s, reference=0.0).amplitude if np.any(acc != 0.0) else np.zeros(0)
+    for i in range(2):
+        out[f'body_acceleration_peak_{i + 1}_m_s2'] = float(acc_peaks[i]) if i < acc_peaks.size else float('nan')
+    return out
+
+
+def actuator_entries(force_stats: tuple[float, float], e: ActuatorEnergy) -> dict[str, float]:
+    """Actuator force (RMS, peak, N), power (W) and energy (J) entries."""
+    f_rms, f_peak = force_stats
+    return {
+        'rms_actuator_force_n': f_rms,
+        'peak_actuator_force_n': f_peak,
+        'mean_actuator_power_w': e.mean_power_w,
+        'peak_actuator_power_w': e.peak_power_w,
+        'actuator_energy_positive_j': e.positive_j,
+        'actuator_energy_negative_j': e.negative_j,
+        'actuator_energy_net_j': e.net_j,
+    }
+
+
 def full_metrics(
     record: RunRecord,
     *,
@@ -126,100 +213,37 @@ def full_metrics(
     fs = 1.0 / dt
     out: dict[str, float | int | str] = {}
 
-    iso = comfort_metrics(record.body_acceleration_m_s2, fs, weighting, integration_time_s)
-    p = iso.weighting + '_'
-    out.update(
-        {
-            p + 'rms_m_s2': iso.a_w_m_s2,
-            p + 'peak_m_s2': iso.peak_m_s2,
-            p + 'crest_factor': iso.crest_factor,
-            p + 'mtvv_m_s2': iso.mtvv_m_s2,
-            p + 'vdv_m_s175': iso.vdv_m_s175,
-            p + 'mtvv_ratio': iso.mtvv_ratio,
-            p + 'vdv_ratio': iso.vdv_ratio,
-            'comfort_category': ' / '.join(iso.comfort),
-        }
-    )
-
-    w = static_tire_load_n(record)
-    dyn = record.tire_force_n - w
-    rms_dyn = rms(dyn)
-    lo = lift_off(record.tire_force_n, dt, lift_off_threshold_n)
-    out.update(
-        {
-            'rms_dynamic_tire_load_n': rms_dyn,
-            'dynamic_tire_load_ratio': rms_dyn / w if w > 0.0 else float('nan'),
-            'min_tire_load_n': float(np.min(record.tire_force_n)),
-            'lift_off_count': lo.count,
-            'lift_off_time_s': lo.time_s,
-            'lift_off_fraction': lo.fraction,
-            'longest_lift_off_s': lo.longest_s,
-        }
-    )
-    tr = travel_metrics(record.deflection_m)
+    out.update(comfort_entries(comfort_metrics(record.body_acceleration_m_s2, fs, weighting, integration_time_s)))
+    out.update(road_holding_entries(
+        rms(record.tire_force_n - static_tire_load_n(record)), static_tire_load_n(record),
+        float(np.min(record.tire_force_n)), lift_off(record.tire_force_n, dt, lift_off_threshold_n),
+    ))
     if compression_clearance_m is not None and rebound_clearance_m is not None:
         t_c, t_r = bump_stop_time_s(record.deflection_m, dt, compression_clearance_m, rebound_clearance_m)
     else:
         t_c = t_r = float('nan')
-    out.update(
-        {
-            'rms_suspension_travel_m': tr.rms_m,
-            'mptp_suspension_travel_m': tr.mptp_m,
-            'max_suspension_travel_m': tr.max_abs_m,
-            'max_extension_m': tr.max_extension_m,
-            'max_compression_m': tr.max_compression_m,
-            'compression_bump_stop_time_s': t_c,
-            'rebound_bump_stop_time_s': t_r,
-        }
-    )
+    out.update(travel_entries(travel_metrics(record.deflection_m), t_c, t_r))
 
     if t_event_s is None:
         moved = np.flatnonzero(record.road_height_m != record.road_height_m[0])
         t_event_s = float(t[moved[0]]) if moved.size else float(t[0])
-    zs = record.sprung_position_m
-    pk = find_peaks_about(zs, t)
-    # Peaks before the event are the settled start, not the response.
-    after = pk.time_s >= t_event_s
-    amps, times = pk.amplitude[after], pk.time_s[after]
-    for i in range(3):
-        out[f'body_peak_{i + 1}_m'] = float(amps[i]) if i < amps.size else float('nan')
-        out[f'body_peak_{i + 1}_time_s'] = float(times[i]) if i < times.size else float('nan')
-    if np.any(zs != zs[0]):
-        settle = settling_time_s(zs, t, band_fraction=settling_band_fraction, t_event_s=t_event_s)
-        delta = log_decrement(Peaks(amps, times, pk.reference))
-    else:
-        settle, delta = 0.0, float('nan')
-    out['body_settling_time_s'] = settle
-    out['body_log_decrement'] = delta
-    out['body_damping_ratio'] = damping_ratio_from_decrement(delta) if np.isfinite(delta) else float('nan')
-    acc = record.body_acceleration_m_s2
-    acc_peaks = find_peaks_about(acc, t, reference=0.0).amplitude if np.any(acc != 0.0) else np.zeros(0)
-    for i in range(2):
-        out[f'body_acceleration_peak_{i + 1}_m_s2'] = float(acc_peaks[i]) if i < acc_peaks.size else float('nan')
-
-    f_rms, f_peak = force_statistics(record.actuator_force_n)
-    e = actuator_energy(record.actuator_force_n, record.sprung_velocity_m_s - record.unsprung_velocity_m_s, dt)
-    out.update(
-        {
-            'rms_actuator_force_n': f_rms,
-            'peak_actuator_force_n': f_peak,
-            'mean_actuator_power_w': e.mean_power_w,
-            'peak_actuator_power_w': e.peak_power_w,
-            'actuator_energy_positive_j': e.positive_j,
-            'actuator_energy_negative_j': e.negative_j,
-            'actuator_energy_net_j': e.net_j,
-        }
-    )
+    out.update(transient_entries(
+        t, record.sprung_position_m, record.body_acceleration_m_s2, t_event_s, settling_band_fraction
+    ))
+    out.update(actuator_entries(
+        force_statistics(record.actuator_force_n),
+        actuator_energy(record.actuator_force_n, record.sprung_velocity_m_s - record.unsprung_velocity_m_s, dt),
+    ))
     if mass_flow_kg_s is not None:
         out['air_consumed_kg'] = consumption(mass_flow_kg_s, dt).consumed
     if volume_flow_m3_s is not None:
         out['oil_consumed_m3'] = consumption(volume_flow_m3_s, dt).consumed
 
-    f_hz, psd = welch_psd(acc, fs)
+    f_hz, psd = welch_psd(record.body_acceleration_m_s2, fs)
     out['body_acceleration_rms_primary_m_s2'] = band_rms(f_hz, psd, 0.5, 5.0)
     out['body_acceleration_rms_secondary_m_s2'] = band_rms(f_hz, psd, 5.0, 25.0)
     if np.any(record.road_height_m != record.road_height_m[0]):
-        h1 = h1_transmissibility(record.road_height_m, zs, fs)
+        h1 = h1_transmissibility(record.road_height_m, record.sprung_position_m, fs)
         band = (h1.f_hz > 0.0) & (h1.f_hz <= 25.0) & np.isfinite(h1.magnitude)
         if np.any(band):
             k = np.flatnonzero(band)[int(np.argmax(h1.magnitude[band]))]
