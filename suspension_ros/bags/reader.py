@@ -164,6 +164,38 @@ _EXTRACTORS: dict[str, Callable[[Any], tuple[float, ...]]] = {
 }
 
 
+def _decode(
+    path: Path, deserialize: Callable[[Any, str], tuple[Any, bool]], connection: Any, logtime_ns: int,
+    rawdata: Any, role: str,
+) -> tuple[Any, bool, int, tuple[float, ...]]:
+    """(message, whether it was padded, header stamp in ns, the role's channel values) of one message.
+
+    Raises
+    ------
+    BagError
+        The message cannot be decoded, or does not follow the contract of its role.
+    """
+    try:
+        message, was_padded = deserialize(rawdata, connection.msgtype)
+    except SerdeError as exc:
+        raise BagError(
+            f'{path}: topic {connection.topic}: message logged at {logtime_ns} ns cannot be '
+            f'decoded as {connection.msgtype}: {exc}'
+        ) from None
+    stamp = message.header.stamp
+    stamp_ns = int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
+    try:
+        values = _EXTRACTORS[role](message)
+    except (KeyError, IndexError) as exc:
+        # KeyError: an entry name is missing; IndexError: arrays shorter than the names.
+        detail = exc.args[0] if isinstance(exc, KeyError) else 'arrays shorter than the name list'
+        raise BagError(
+            f'{path}: topic {connection.topic}: message stamped {stamp_ns} ns does not follow the '
+            f'contract of {ROLES[role].name}: {detail}'
+        ) from None
+    return message, was_padded, stamp_ns, values
+
+
 class _Columns:
     """Growing columns of one role: stamps (int64 ns) and one float64 array per channel."""
 
@@ -403,25 +435,8 @@ def _read(
     padded = 0
     for connection, logtime_ns, rawdata in reader.messages(connections=connections):
         role = role_of[connection.topic]
-        try:
-            message, was_padded = deserialize(rawdata, connection.msgtype)
-        except SerdeError as exc:
-            raise BagError(
-                f'{path}: topic {connection.topic}: message logged at {logtime_ns} ns cannot be '
-                f'decoded as {connection.msgtype}: {exc}'
-            ) from None
+        message, was_padded, stamp_ns, values = _decode(path, deserialize, connection, logtime_ns, rawdata, role)
         padded += was_padded
-        stamp = message.header.stamp  # type: ignore[attr-defined]
-        stamp_ns = int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
-        try:
-            values = _EXTRACTORS[role](message)
-        except (KeyError, IndexError) as exc:
-            # KeyError: an entry name is missing; IndexError: arrays shorter than the names.
-            detail = exc.args[0] if isinstance(exc, KeyError) else 'arrays shorter than the name list'
-            raise BagError(
-                f'{path}: topic {connection.topic}: message stamped {stamp_ns} ns does not follow the '
-                f'contract of {ROLES[role].name}: {detail}'
-            ) from None
         columns[role].append(stamp_ns, values)
         if role == 'actuator_state':
             output = contract.actuator_from_fields(_joint_state_fields(message))
@@ -593,24 +608,8 @@ class RunBagStream:
         deserialize = functools.partial(deserialize_cdr_tolerant, self._reader.typestore)
         for connection, logtime_ns, rawdata in self._reader.messages(connections=self._connections):
             role = self._role_of[connection.topic]
-            try:
-                message, was_padded = deserialize(rawdata, connection.msgtype)
-            except SerdeError as exc:
-                raise BagError(
-                    f'{self.path}: topic {connection.topic}: message logged at {logtime_ns} ns cannot be '
-                    f'decoded as {connection.msgtype}: {exc}'
-                ) from None
+            _, was_padded, stamp_ns, values = _decode(self.path, deserialize, connection, logtime_ns, rawdata, role)
             self.padded_messages += was_padded
-            stamp = message.header.stamp  # type: ignore[attr-defined]
-            stamp_ns = int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
-            try:
-                values = _EXTRACTORS[role](message)
-            except (KeyError, IndexError) as exc:
-                detail = exc.args[0] if isinstance(exc, KeyError) else 'arrays shorter than the name list'
-                raise BagError(
-                    f'{self.path}: topic {connection.topic}: message stamped {stamp_ns} ns does not follow '
-                    f'the contract of {ROLES[role].name}: {detail}'
-                ) from None
             yield role, stamp_ns, values
 
 

@@ -178,6 +178,8 @@ def test_streaming_peak_memory_does_not_grow_with_the_bag(tmp_path: Path) -> Non
     # sqlite3: its reader streams rows; the MCAP reader holds one decompressed chunk (bounded
     # by the writer's chunk size, a few MB, so it would only flatten for bags longer than a chunk).
     bags = [_streaming_bag(tmp_path, seconds, 'sqlite3') for seconds in (0.8, 2.4)]
+    # One run first, so one-time allocations (typestore, generated deserialisers) count in neither.
+    analyze_bag_streaming(bags[0], pre_s=0.2, post_s=0.2, segment_s=0.5, chunk_rows=128)
     peaks = []
     for bag in bags:
         tracemalloc.start()
