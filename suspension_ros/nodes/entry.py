@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import signal
 import sys
+import threading
 import time
 from types import FrameType
 from typing import Callable
@@ -21,6 +23,8 @@ EXIT_FAILURE = 3
 
 #: Longest a stopping node keeps taking what has already arrived (the recorder's backlog), s.
 DRAIN_LIMIT_S = 5.0
+#: Longest the clean-up after the run may take before the process exits without it, s.
+SHUTDOWN_LIMIT_S = 10.0
 
 
 class _StopRequest:
@@ -57,6 +61,12 @@ def _drain(node: Node, executor: SingleThreadedExecutor) -> None:
             last_change = time.monotonic()
 
 
+def _abandon_shutdown(node: Node | None) -> None:
+    code = int(getattr(node, 'exit_code', 0)) if node is not None else 0
+    print(f'clean-up did not finish within {SHUTDOWN_LIMIT_S:g} s (DDS shutdown hang); exiting', file=sys.stderr, flush=True)
+    os._exit(code)
+
+
 def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create the node, spin it until it is done or signalled, and return the exit code.
 
@@ -83,6 +93,16 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
     except (KeyboardInterrupt, ExternalShutdownException):
         return int(getattr(node, 'exit_code', 0)) if node is not None else 0
     finally:
+        # Fast DDS can block for ever while a participant is destroyed (seen a few times in a
+        # hundred runs: rmw_destroy_node waits on the discovery thread, signals do not help).
+        # The node's work is done by now (the recorder closes its bag before rmw is touched), so a
+        # watchdog ends the process if clean-up hangs.
+        watchdog = threading.Timer(SHUTDOWN_LIMIT_S, _abandon_shutdown, args=(node,))
+        watchdog.daemon = True
+        watchdog.start()
+        # And if the hang holds the GIL, the kernel ends the process (SIGALRM's default action).
+        signal.signal(signal.SIGALRM, signal.SIG_DFL)
+        signal.alarm(int(SHUTDOWN_LIMIT_S) + 5)
         # Out of the executor first: destroying a node the executor still holds can spin for ever
         # in destroy_when_not_in_use (seen once in ~44 graph runs).
         if executor is not None:
@@ -92,3 +112,5 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        watchdog.cancel()
+        signal.alarm(0)
