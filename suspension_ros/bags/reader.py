@@ -164,6 +164,10 @@ _EXTRACTORS: dict[str, Callable[[Any], tuple[float, ...]]] = {
 }
 
 
+#: Actuator channels the streaming path carries after ``actuator_state``'s own (air, then oil).
+STREAMED_FLOW_CHANNELS = ('mass_flow_kg_s', 'supply_flow_m3_s')
+
+
 def _decode(
     path: Path, deserialize: Callable[[Any, str], tuple[Any, bool]], connection: Any, logtime_ns: int,
     rawdata: Any, role: str,
@@ -608,8 +612,12 @@ class RunBagStream:
         deserialize = functools.partial(deserialize_cdr_tolerant, self._reader.typestore)
         for connection, logtime_ns, rawdata in self._reader.messages(connections=self._connections):
             role = self._role_of[connection.topic]
-            _, was_padded, stamp_ns, values = _decode(self.path, deserialize, connection, logtime_ns, rawdata, role)
+            message, was_padded, stamp_ns, values = _decode(self.path, deserialize, connection, logtime_ns, rawdata, role)
             self.padded_messages += was_padded
+            if role == 'actuator_state':
+                # The flow channels that give air or oil consumed (NaN where the model has none).
+                named = dict(contract.actuator_from_fields(_joint_state_fields(message)).channels)
+                values = values + tuple(named.get(name, float('nan')) for name in STREAMED_FLOW_CHANNELS)
             yield role, stamp_ns, values
 
 

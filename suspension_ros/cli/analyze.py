@@ -34,7 +34,7 @@ import numpy as np
 from suspension_ros import contract
 from suspension_ros.bags import ROLES, read_run_bag
 from suspension_ros.bags.loss import LossCounter, TopicLoss, finish, has_loss
-from suspension_ros.bags.reader import ROLE_CHANNELS, RunBagStream, StreamJoiner, probe_join
+from suspension_ros.bags.reader import ROLE_CHANNELS, STREAMED_FLOW_CHANNELS, RunBagStream, StreamJoiner, probe_join
 from suspension_ros.cli.analyze_output import FORMATS, AnalysisReport, render
 from suspension_ros.cli.table import MetricValue
 from suspension_ros.core.closed_loop import NS_PER_S
@@ -172,6 +172,9 @@ _ROW_LAYOUT: tuple[tuple[str, int, str], ...] = tuple(
     (role, i, 'body_acceleration_m_s2' if ch == 'imu_specific_force_z' else ch)
     for role, chans in ROLE_CHANNELS.items()
     for i, ch in enumerate(chans)
+) + tuple(
+    ('actuator_state', len(ROLE_CHANNELS['actuator_state']) + i, f'actuator_{name}')
+    for i, name in enumerate(STREAMED_FLOW_CHANNELS)
 )
 
 
@@ -242,6 +245,7 @@ class _StreamMetrics:
         self._peak_a = 0.0
         self._peak_zs = 0.0
         self._road_moved = False
+        self._consumed_key: str | None = None
 
     def add(self, chunk: dict[str, np.ndarray]) -> None:
         a = chunk['body_acceleration_m_s2']
@@ -253,7 +257,12 @@ class _StreamMetrics:
         self._peak_zs = max(self._peak_zs, peak(zs))
         self.comfort.add(a)
         self.holding.add(chunk['tire_force_n'], travel)
-        self.actuator.add(chunk['actuator_force_n'], chunk['sprung_velocity_m_s'] - chunk['unsprung_velocity_m_s'])
+        flow = None
+        for key, metric in (('actuator_mass_flow_kg_s', 'air_consumed_kg'), ('actuator_supply_flow_m3_s', 'oil_consumed_m3')):
+            if np.all(np.isfinite(chunk[key])):
+                flow, self._consumed_key = chunk[key], metric
+                break
+        self.actuator.add(chunk['actuator_force_n'], chunk['sprung_velocity_m_s'] - chunk['unsprung_velocity_m_s'], flow)
         self.spectra.add(chunk['road_height_m'], zs, a, travel, chunk['tire_force_n'])
         self.window.add(chunk)  # sets road0 from the first sample
         if not self._road_moved and np.any(chunk['road_height_m'] != self.window.road0):
@@ -275,6 +284,9 @@ class _StreamMetrics:
         out.update(travel_entries(h.travel(), t_c, t_r))
         out.update(self._transients())
         out.update(actuator_entries(self.actuator.force_statistics(), self.actuator.energy()))
+        consumed = self.actuator.consumption()
+        if consumed is not None and self._consumed_key is not None:
+            out[self._consumed_key] = consumed.consumed
         out.update(self._spectral())
         return out
 

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from suspension_ros.bags import RunBagWriter, read_run_bag
-from suspension_ros.cli.analyze import analyze_bag_in_memory
+from suspension_ros.cli.analyze import analyze_bag_in_memory, analyze_bag_streaming
 from suspension_ros.core.actuators import ActuatorOutput
 from suspension_ros.core.closed_loop import ClosedLoop
 from suspension_ros.core.scenario import load_scenario
@@ -37,9 +37,10 @@ def test_air_consumed_is_the_integral_of_the_inflow(tmp_path: Path) -> None:
                            command_n=step.command_n, actuator=actuator)
     record = read_run_bag(bag)
     assert np.array_equal(record.actuator_channels['mass_flow_kg_s'], [_flow(k) for k in range(N)])
-    metrics = analyze_bag_in_memory(bag).metrics
-    # 200 steps of 1 ms at 2 g/s in: 0.4 g; the exhaust half does not count as consumed.
-    assert abs(metrics['air_consumed_kg'] - FLOW_KG_S * (N // 2) * 1e-3) < 1e-12
+    # 200 steps of 1 ms at 2 g/s in: 0.4 g; the exhaust half does not count as consumed. The
+    # streaming path (long bags) gives the same.
+    for metrics in (analyze_bag_in_memory(bag).metrics, analyze_bag_streaming(bag).metrics):
+        assert abs(metrics['air_consumed_kg'] - FLOW_KG_S * (N // 2) * 1e-3) < 1e-12
 
 
 def test_no_flow_channel_no_consumption(tmp_path: Path) -> None:
@@ -50,7 +51,8 @@ def test_no_flow_channel_no_consumption(tmp_path: Path) -> None:
         for _ in range(100):
             writer.add_step(loop.step())
     assert read_run_bag(bag).actuator_channels == {}
-    assert 'air_consumed_kg' not in analyze_bag_in_memory(bag).metrics
+    for metrics in (analyze_bag_in_memory(bag).metrics, analyze_bag_streaming(bag).metrics):
+        assert 'air_consumed_kg' not in metrics and 'oil_consumed_m3' not in metrics
 
 
 def test_hydraulic_supply_flow_is_the_edge_open_to_the_supply() -> None:
