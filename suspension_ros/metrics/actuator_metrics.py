@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from suspension_ros.metrics.validation import check_dt, signal_1d
+
 __all__ = [
     'ActuatorAccumulator',
     'ActuatorEnergy',
@@ -33,28 +35,16 @@ __all__ = [
 ]
 
 
-def _signal(x: np.ndarray, what: str) -> np.ndarray:
-    x = np.asarray(x, dtype=float)
-    if x.ndim != 1 or x.size == 0:
-        raise ValueError(f'{what}: need a non-empty 1-D array, got shape {x.shape}')
-    return x
-
-
-def _check_dt(dt_s: float) -> None:
-    if not (dt_s > 0.0 and math.isfinite(dt_s)):
-        raise ValueError(f'sample period dt_s = {dt_s!r} s: must be a positive finite number')
-
-
 def force_statistics(force_n: np.ndarray) -> tuple[float, float]:
     """``(rms, peak)`` of the actuator force (N,), N; peak = max |F|."""
-    f = _signal(force_n, 'actuator force')
+    f = signal_1d(force_n, 'actuator force')
     return float(np.sqrt(np.mean(f * f))), float(np.max(np.abs(f)))
 
 
 def actuator_power_w(force_n: np.ndarray, deflection_rate_m_s: np.ndarray) -> np.ndarray:
     """Mechanical power ``P = F (v_s - v_u)``, W, shape (N,)."""
-    f = _signal(force_n, 'actuator force')
-    v = _signal(deflection_rate_m_s, 'deflection rate')
+    f = signal_1d(force_n, 'actuator force')
+    v = signal_1d(deflection_rate_m_s, 'deflection rate')
     if f.shape != v.shape:
         raise ValueError(f'actuator power: force {f.shape} and deflection rate {v.shape} differ in shape')
     return f * v
@@ -73,7 +63,7 @@ class ActuatorEnergy:
 
 def actuator_energy(force_n: np.ndarray, deflection_rate_m_s: np.ndarray, dt_s: float) -> ActuatorEnergy:
     """Positive, negative and net energy of the actuator over the record (rectangle rule, J)."""
-    _check_dt(dt_s)
+    check_dt(dt_s)
     p = actuator_power_w(force_n, deflection_rate_m_s)
     e_pos = float(np.sum(np.maximum(p, 0.0)) * dt_s)
     e_neg = float(np.sum(np.minimum(p, 0.0)) * dt_s)
@@ -90,8 +80,8 @@ class Consumption:
 
 def consumption(flow: np.ndarray, dt_s: float) -> Consumption:
     """Air (flow in kg/s -> kg) or oil (m^3/s -> m^3) consumed: the integral of the inflow (N,)."""
-    q = _signal(flow, 'flow')
-    _check_dt(dt_s)
+    q = signal_1d(flow, 'flow')
+    check_dt(dt_s)
     return Consumption(float(np.sum(np.maximum(q, 0.0)) * dt_s), float(np.sum(np.maximum(-q, 0.0)) * dt_s))
 
 
@@ -103,7 +93,7 @@ class ActuatorAccumulator:
     """
 
     def __init__(self, dt_s: float) -> None:
-        _check_dt(dt_s)
+        check_dt(dt_s)
         self.dt_s = dt_s
         self.n = 0
         self._sum_f2 = 0.0

@@ -57,6 +57,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from suspension_ros.metrics.validation import check_dt, signal_1d
 from scipy import signal
 
 __all__ = [
@@ -252,22 +254,15 @@ def weight_acceleration(acceleration_m_s2: np.ndarray, fs_hz: float, weighting: 
     return WeightingFilter(weighting, fs_hz).process(acceleration_m_s2)
 
 
-def _nonempty(x: np.ndarray, what: str) -> np.ndarray:
-    x = np.asarray(x, dtype=float)
-    if x.ndim != 1 or x.size == 0:
-        raise ValueError(f'{what}: need a non-empty 1-D array, got shape {x.shape}')
-    return x
-
-
 def weighted_rms_m_s2(weighted_m_s2: np.ndarray) -> float:
     """Weighted r.m.s. a_w, m/s^2 (ISO 2631-1 clause 6.1, sampled), of a weighted signal (N,)."""
-    x = _nonempty(weighted_m_s2, 'weighted r.m.s.')
+    x = signal_1d(weighted_m_s2, 'weighted r.m.s.')
     return float(np.sqrt(np.mean(x * x)))
 
 
 def crest_factor(weighted_m_s2: np.ndarray) -> float:
     """Crest factor ``max |a_w(t)| / a_w`` (ISO 2631-1 6.2.1), dimensionless; NaN for a zero signal."""
-    x = _nonempty(weighted_m_s2, 'crest factor')
+    x = signal_1d(weighted_m_s2, 'crest factor')
     a_w = weighted_rms_m_s2(x)
     return float(np.max(np.abs(x)) / a_w) if a_w > 0.0 else float('nan')
 
@@ -279,24 +274,19 @@ def mtvv_m_s2(weighted_m_s2: np.ndarray, dt_s: float, integration_time_s: float 
     a record shorter than the window gives NaN.
     """
     meter = _RunningRms(_window_samples(dt_s, integration_time_s))
-    meter.add(_nonempty(weighted_m_s2, 'MTVV'))
+    meter.add(signal_1d(weighted_m_s2, 'MTVV'))
     return meter.max_rms
 
 
 def vdv_m_s175(weighted_m_s2: np.ndarray, dt_s: float) -> float:
     """Vibration dose value ``(int a_w^4 dt)^(1/4)``, m/s^1.75 (ISO 2631-1 clause 6.3.2; rectangle rule)."""
-    x = _nonempty(weighted_m_s2, 'VDV')
-    _check_dt(dt_s)
+    x = signal_1d(weighted_m_s2, 'VDV')
+    check_dt(dt_s)
     return float((np.sum(x**4) * dt_s) ** 0.25)
 
 
-def _check_dt(dt_s: float) -> None:
-    if not (dt_s > 0.0 and math.isfinite(dt_s)):
-        raise ValueError(f'sample period dt_s = {dt_s!r} s: must be a positive finite number')
-
-
 def _window_samples(dt_s: float, integration_time_s: float) -> int:
-    _check_dt(dt_s)
+    check_dt(dt_s)
     if not (integration_time_s > 0.0):
         raise ValueError(f'integration_time_s = {integration_time_s!r} s: must be > 0 (ISO 2631-1: 1.0 s)')
     return max(1, int(round(integration_time_s / dt_s)))
@@ -432,5 +422,5 @@ def comfort_metrics(
 ) -> ComfortMetrics:
     """Weight a raw acceleration record (N,) m/s^2 sampled at ``fs_hz`` and compute the ISO 2631-1 metrics."""
     meter = RunningComfortMeter(fs_hz, weighting, integration_time_s)
-    meter.add(_nonempty(acceleration_m_s2, 'comfort metrics'))
+    meter.add(signal_1d(acceleration_m_s2, 'comfort metrics'))
     return meter.result()

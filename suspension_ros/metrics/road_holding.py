@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from suspension_ros.metrics.validation import check_dt, signal_1d
+
 __all__ = [
     'LiftOff',
     'RoadHoldingAccumulator',
@@ -34,21 +36,9 @@ __all__ = [
 ]
 
 
-def _signal(x: np.ndarray, what: str) -> np.ndarray:
-    x = np.asarray(x, dtype=float)
-    if x.ndim != 1 or x.size == 0:
-        raise ValueError(f'{what}: need a non-empty 1-D array, got shape {x.shape}')
-    return x
-
-
-def _check_dt(dt_s: float) -> None:
-    if not (dt_s > 0.0 and math.isfinite(dt_s)):
-        raise ValueError(f'sample period dt_s = {dt_s!r} s: must be a positive finite number')
-
-
 def rms_dynamic_tire_load_n(tire_force_n: np.ndarray, static_load_n: float) -> float:
     """RMS of the dynamic tire load ``F_t - W``, N."""
-    dyn = _signal(tire_force_n, 'tire force') - static_load_n
+    dyn = signal_1d(tire_force_n, 'tire force') - static_load_n
     return float(np.sqrt(np.mean(dyn * dyn)))
 
 
@@ -61,7 +51,7 @@ def dynamic_tire_load_ratio(tire_force_n: np.ndarray, static_load_n: float) -> f
 
 def min_tire_load_n(tire_force_n: np.ndarray) -> float:
     """Smallest total tire load, N (0 when the wheel lifted off)."""
-    return float(np.min(_signal(tire_force_n, 'tire force')))
+    return float(np.min(signal_1d(tire_force_n, 'tire force')))
 
 
 @dataclass(frozen=True)
@@ -80,8 +70,8 @@ def lift_off(tire_force_n: np.ndarray, dt_s: float, threshold_n: float = 0.0) ->
 
     A sample is lifted off when ``F_t <= threshold_n``; see the module docstring for counting.
     """
-    f = _signal(tire_force_n, 'tire force')
-    _check_dt(dt_s)
+    f = signal_1d(tire_force_n, 'tire force')
+    check_dt(dt_s)
     lifted = f <= threshold_n
     n_lifted = int(np.count_nonzero(lifted))
     if n_lifted == 0:
@@ -107,8 +97,8 @@ def bump_stop_time_s(
     ``deflection_m`` is z_s - z_u (N,), extension positive; the clearances are positive free
     travels from static equilibrium, m.
     """
-    d = _signal(deflection_m, 'deflection')
-    _check_dt(dt_s)
+    d = signal_1d(deflection_m, 'deflection')
+    check_dt(dt_s)
     clearances = (('compression_clearance_m', compression_clearance_m), ('rebound_clearance_m', rebound_clearance_m))
     for name, value in clearances:
         if not (value > 0.0):
@@ -131,7 +121,7 @@ class TravelMetrics:
 
 def travel_metrics(deflection_m: np.ndarray) -> TravelMetrics:
     """Travel statistics of a deflection record (N,), m; compression reported as a positive number."""
-    d = _signal(deflection_m, 'deflection')
+    d = signal_1d(deflection_m, 'deflection')
     hi, lo = float(np.max(d)), float(np.min(d))
     return TravelMetrics(
         rms_m=float(np.sqrt(np.mean(d * d))),
@@ -166,7 +156,7 @@ class RoadHoldingAccumulator:
         compression_clearance_m: float | None = None,
         rebound_clearance_m: float | None = None,
     ) -> None:
-        _check_dt(dt_s)
+        check_dt(dt_s)
         self.dt_s = dt_s
         self.threshold_n = lift_off_threshold_n
         self.clearances = (compression_clearance_m, rebound_clearance_m)

@@ -21,6 +21,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from suspension_ros.metrics.validation import signal_1d
 from scipy import signal
 
 __all__ = ['SpectrumAccumulator', 'Transmissibility', 'band_rms', 'h1_transmissibility', 'welch_psd']
@@ -35,10 +37,7 @@ def _nperseg(n: int, fs_hz: float, segment_s: float) -> int:
 
 
 def _signal(x: np.ndarray, what: str) -> np.ndarray:
-    x = np.asarray(x, dtype=float)
-    if x.ndim != 1 or x.size < 8:
-        raise ValueError(f'{what}: need a 1-D array of at least 8 samples, got shape {x.shape}')
-    return x
+    return signal_1d(x, what, min_samples=8)
 
 
 def welch_psd(x: np.ndarray, fs_hz: float, segment_s: float = 10.0) -> tuple[np.ndarray, np.ndarray]:
