@@ -57,9 +57,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import signal
 
 from suspension_ros.metrics.validation import check_dt, signal_1d
-from scipy import signal
 
 __all__ = [
     'COMFORT_BANDS',

@@ -21,9 +21,9 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import signal
 
 from suspension_ros.metrics.validation import signal_1d
-from scipy import signal
 
 __all__ = ['SpectrumAccumulator', 'Transmissibility', 'band_rms', 'h1_transmissibility', 'welch_psd']
 
