@@ -50,10 +50,18 @@ class _Parser:
         return SubstitutionError(f'{message} at column {self.pos + 1} of {self.text!r}')
 
     def template(self) -> Template:
+        return self._parts(stops='', forbidden='', where=None)
+
+    def _parts(self, stops: str, forbidden: str, where: str | None) -> tuple[Part, ...]:
+        """Text and substitutions up to a character in ``stops`` (not consumed) or the end.
+
+        A backslash escapes the next character; a character in ``forbidden`` is an error;
+        ``where`` names the enclosing argument for that error.
+        """
+        text = self.text
         parts: list[Part] = []
         buf: list[str] = []
-        text = self.text
-        while self.pos < len(text):
+        while self.pos < len(text) and text[self.pos] not in stops:
             c = text[self.pos]
             if c == '\\' and self.pos + 1 < len(text):
                 buf.append(text[self.pos + 1])
@@ -63,6 +71,11 @@ class _Parser:
                     parts.append(''.join(buf))
                     buf = []
                 parts.append(self.substitution())
+            elif c in forbidden:
+                raise self.error(
+                    f'unexpected {c!r} in an unquoted argument of {where}; quote the argument '
+                    'or escape the character with a backslash'
+                )
             else:
                 buf.append(c)
                 self.pos += 1
@@ -95,54 +108,15 @@ class _Parser:
         if self.pos < len(text) and text[self.pos] in '\'"':
             quote = text[self.pos]
             self.pos += 1
-            parts: list[Part] = []
-            buf: list[str] = []
-            while True:
-                if self.pos >= len(text):
-                    raise self.error(f'unterminated {quote} in an argument of $({name} ...)')
-                c = text[self.pos]
-                if c == quote:
-                    self.pos += 1
-                    break
-                if c == '\\' and self.pos + 1 < len(text):
-                    buf.append(text[self.pos + 1])
-                    self.pos += 2
-                elif text.startswith('$(', self.pos):
-                    if buf:
-                        parts.append(''.join(buf))
-                        buf = []
-                    parts.append(self.substitution())
-                else:
-                    buf.append(c)
-                    self.pos += 1
-            if buf:
-                parts.append(''.join(buf))
-            return tuple(parts)
-        parts = []
-        buf = []
-        while self.pos < len(text) and text[self.pos] not in ' )':
-            c = text[self.pos]
-            if c == '\\' and self.pos + 1 < len(text):
-                buf.append(text[self.pos + 1])
-                self.pos += 2
-            elif text.startswith('$(', self.pos):
-                if buf:
-                    parts.append(''.join(buf))
-                    buf = []
-                parts.append(self.substitution())
-            elif c in '\'"(':
-                raise self.error(
-                    f'unexpected {c!r} in an unquoted argument of $({name} ...); quote the argument '
-                    'or escape the character with a backslash'
-                )
-            else:
-                buf.append(c)
-                self.pos += 1
-        if buf:
-            parts.append(''.join(buf))
+            parts = self._parts(stops=quote, forbidden='', where=None)
+            if self.pos >= len(text):
+                raise self.error(f'unterminated {quote} in an argument of $({name} ...)')
+            self.pos += 1  # the closing quote
+            return parts
+        parts = self._parts(stops=' )', forbidden='\'"(', where=f'$({name} ...)')
         if not parts:
             raise self.error(f"empty argument in $({name} ...) (two spaces? write '' for an empty string)")
-        return tuple(parts)
+        return parts
 
 
 def parse_substitutions(text: str) -> Template:
