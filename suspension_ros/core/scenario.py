@@ -30,6 +30,8 @@ from suspension_ros.core.road import RoadParams
 
 
 LOOP_MODES = ('lock_step', 'real_time')
+#: How a real-time road generator, controller and actuator are driven.
+TRIGGERS = ('message', 'timer')
 
 
 @dataclass(frozen=True)
@@ -41,7 +43,7 @@ class SharedParams:
         5.0, 's', 'duration of a run (node graph: 0 runs until stopped)', min=0.0, max=1e6, shared=True
     )
     loop_mode: str = param(
-        'lock_step', '-', 'lock_step: deterministic, plant owns /clock; real_time: 1 kHz steady timers',
+        'lock_step', '-', 'lock_step: deterministic, plant owns /clock; real_time: the plant on a 1 kHz steady timer',
         choices=LOOP_MODES, shared=True,
     )
     qos_depth: int = param(
@@ -59,6 +61,16 @@ class SharedParams:
     )
     start_timeout_s: float = param(
         30.0, 's', 'how long a node waits for its peers to match before it gives up', min=0.1, max=3600.0, shared=True
+    )
+    trigger: str = param(
+        'message', '-', 'real time: message - road, controller and actuator answer each new input '
+        '(plant state, command) as it arrives; timer - each samples its newest inputs on its own 1 kHz timer',
+        choices=TRIGGERS, shared=True,
+    )
+    real_time_input_qos: str = param(
+        'latest', '-', 'real time: latest - loop subscriptions keep only the newest sample (best effort, depth 1), '
+        'so a late node never works through a backlog; queue - the publishers\' reliable qos_depth queue',
+        choices=('latest', 'queue'), shared=True,
     )
 
     def check(self, where: str) -> None:
@@ -84,6 +96,10 @@ class PlantLoopParams:
     min_state_subscribers: int = param(
         1, '-', 'matched subscriptions on plant/state to wait for before step 0 '
         '(road generator, controller, actuator and recorder in the launch file: 4)', min=0, max=1000,
+    )
+    timing_record_path: str = param(
+        '', '-', 'real time: write the loop timing of every tick (steady tick time, state stamp, stamp of the '
+        'force applied, force arrivals) to this .npz file at the end of the run (empty: none)',
     )
 
 

@@ -233,8 +233,8 @@ def open_bag(path: Path) -> AnyReader:
 class BagPlayerNode(LoopNodeBase):
     """Plays a bag's topics as raw CDR on a steady-clock schedule."""
 
-    def __init__(self) -> None:
-        super().__init__('bag_player')
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__('bag_player', **node_kwargs)
         self.params = declare_group(self, PlayerParams)
         where = self.get_fully_qualified_name()
         if not self.params.bag_path:

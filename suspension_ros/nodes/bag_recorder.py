@@ -89,8 +89,8 @@ def cdr_stamp_ns(data: bytes) -> int:
 class BagRecorderNode(LoopNodeBase):
     """Records raw CDR of the configured topics."""
 
-    def __init__(self) -> None:
-        super().__init__('bag_recorder')
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__('bag_recorder', **node_kwargs)
         self.params = declare_group(self, RecorderParams)
         path = Path(self.params.bag_path or time.strftime('bag_%Y%m%d_%H%M%S'))
         self.writer = open_bag_writer(path, storage=self.params.storage)

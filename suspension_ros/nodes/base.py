@@ -1,6 +1,8 @@
-"""What every loop node shares: the shared parameters, the loop QoS, the step clock, finishing."""
+"""What every node of the graph shares: the shared parameters, the publishers' QoS, the steady clock, finishing."""
 
 from __future__ import annotations
+
+from typing import Any
 
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
@@ -32,8 +34,8 @@ class LoopNodeBase(Node):
         Set when the node has finished its part of the run; ``entry.run_node`` then returns.
     """
 
-    def __init__(self, node_name: str) -> None:
-        super().__init__(node_name)
+    def __init__(self, node_name: str, **node_kwargs: Any) -> None:
+        super().__init__(node_name, **node_kwargs)
         self.shared = declare_group(self, SharedParams)
         self.qos = loop_qos(self.shared)
         self.dt_ns = step_ns(self.shared.time_step_s)
@@ -43,24 +45,10 @@ class LoopNodeBase(Node):
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.done = False
         self.exit_code = 0
-        self._ticker: Timer | None = None
 
     def steady_timer(self, period_s: float, callback) -> Timer:  # noqa: ANN001 - rclpy callback
         """A timer on the steady clock: never follows /clock, never jumps with the wall clock."""
         return self.create_timer(period_s, callback, clock=self.steady)
-
-    def start_ticking(self) -> None:
-        """Real time: start the 1 kHz ``_tick`` timer, once (call it on the first plant state).
-
-        The plant publishes its first state only after its start gate, when every peer is matched;
-        starting the other nodes' ticks from that message means a bounded run counts its N ticks
-        from the same moment in every node, and no node finishes before the plant started.
-        """
-        if self._ticker is None:
-            self._ticker = self.steady_timer(self.dt_s, self._tick)
-
-    def _tick(self) -> None:
-        raise NotImplementedError(f'{type(self).__name__} has no real-time tick')
 
     def now_ns(self) -> int:
         """Node clock (ROS time) in ns: the stamp of real-time messages."""
@@ -80,7 +68,3 @@ class LoopNodeBase(Node):
                 self.get_logger().warning(f'{pub.topic_name}: not every subscriber acknowledged the last messages')
         self.exit_code = exit_code
         self.done = True
-
-    def last_step(self, k: int) -> bool:
-        """Whether step ``k`` is the final step of a bounded run."""
-        return self.step_count is not None and k >= self.step_count - 1

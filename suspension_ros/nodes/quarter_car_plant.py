@@ -1,21 +1,27 @@
-"""``quarter_car_plant``: the quarter car; in lock-step it owns simulated time and publishes /clock.
+"""``quarter_car_plant``: the quarter car; it owns the cycle, and in lock-step simulated time.
 
-Publishes ``plant/state``, ``plant/body_imu`` (and ``/clock`` in lock-step); subscribes
-``road/profile`` and ``actuator/state``.
+Publishes ``plant/body_imu`` and ``plant/state`` (and ``/clock`` in lock-step); subscribes
+``road/profile`` and ``actuator/state``. Before step 0 it waits until its endpoints are matched
+(``min_state_subscribers`` subscriptions on plant/state, a publisher on each input), failing after
+``start_timeout_s`` with the list of what is missing.
 
-Lock-step, per step k: publish /clock = t_k, the state and the IMU at t_k; once the road sample
-and the actuator output stamped t_k are both in, integrate to t_k+1 and publish step k+1. Before
-step 0 it waits until its endpoints are matched (``min_state_subscribers`` subscriptions on
-plant/state), failing after ``start_timeout_s`` with the list of what is missing.
+Lock-step, per step k: publish /clock = t_k, the IMU and the state at t_k; once the road sample
+and the actuator output stamped t_k are both in, integrate to t_k+1 and publish step k+1.
 
-Real-time: after the same start gate, a 1 kHz steady-clock timer integrates over the measured time since the last tick with
-the newest road sample and actuator force it holds (zero-order hold), then publishes.
+Real time: a 1 kHz steady-clock timer integrates over the measured time since the last tick with
+the newest road sample and actuator force it holds (zero-order hold), then publishes the state
+stamped with the node clock. With ``timing_record_path`` set, the tick times, the stamps of the
+states and of the force applied at each tick, and every force arrival are written to an ``.npz``
+file at the end of the run: the state -> applied force latency measured where it matters.
 """
 
 from __future__ import annotations
 
 import sys
+from pathlib import Path
+from typing import Any
 
+import numpy as np
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
@@ -27,37 +33,31 @@ from suspension_ros.core.quarter_car import QuarterCar, QuarterCarParams
 from suspension_ros.core.road import RoadSample
 from suspension_ros.core.scenario import PlantLoopParams
 from suspension_ros.nodes import messages
-from suspension_ros.nodes.base import LoopNodeBase
-from suspension_ros.nodes.entry import EXIT_FAILURE, run_node
-from suspension_ros.nodes.parameters import declare_group
-from suspension_ros.nodes.step_sync import StepSync
+from suspension_ros.nodes.entry import run_node
+from suspension_ros.nodes.stage import ClockOwnerStage
 
 
-class QuarterCarPlantNode(LoopNodeBase):
+class QuarterCarPlantNode(ClockOwnerStage):
     """The plant shell; all physics is :class:`~suspension_ros.core.quarter_car.QuarterCar`."""
 
-    def __init__(self) -> None:
-        super().__init__('quarter_car_plant')
-        self.params = declare_group(self, QuarterCarParams)
-        self.loop_params = declare_group(self, PlantLoopParams)
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__('quarter_car_plant', **node_kwargs)
+        self.params = self.groups[QuarterCarParams]
+        self.loop_params = self.groups[PlantLoopParams]
         self.plant = QuarterCar(self.params)
-        self.pub_state = self.create_publisher(JointState, PLANT_STATE.name, self.qos)
         self.pub_imu = self.create_publisher(Imu, BODY_IMU.name, self.qos)
-        self.sub_road = self.create_subscription(JointState, ROAD_PROFILE.name, self._on_road, self.qos)
-        self.sub_actuator = self.create_subscription(JointState, ACTUATOR_STATE.name, self._on_actuator, self.qos)
-        self.k = 0
+        self.pub_state = self.create_publisher(JointState, PLANT_STATE.name, self.qos)
         self.pub_clock = self.create_publisher(Clock, CLOCK.name, self.qos) if self.lock_step else None
-        self.sync = StepSync(('road', 'force'))
-        self._road = RoadSample(0.0, 0.0)
-        self._force_n = 0.0
-        self._last_tick_ns: int | None = None
-        # Both modes start only once the peers are matched, so no node misses the first steps.
-        self._start_deadline_ns = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
-        self._start_timer = self.steady_timer(0.005, self._try_start)
+        self.sub_road = self.add_input('road', ROAD_PROFILE, JointState,
+                                       lambda m: road_from_fields(messages.fields_of(m)), RoadSample(0.0, 0.0))
+        self.sub_actuator = self.add_input('force', ACTUATOR_STATE, JointState,
+                                           lambda m: actuator_from_fields(messages.fields_of(m)).force_n, 0.0)
+        self._timing: dict[str, list[int]] | None = None
+        if not self.lock_step and self.loop_params.timing_record_path:
+            self._timing = {k: [] for k in ('tick_steady_ns', 'state_stamp_ns', 'applied_stamp_ns',
+                                            'force_arrival_ns', 'force_stamp_ns')}
 
-    # -- start gate (both modes) ---------------------------------------------------------------
     def missing_peers(self) -> list[str]:
-        """What is not matched yet, as readable items (empty when step 0 may start)."""
         missing = []
         want = max(1, self.loop_params.min_state_subscribers)
         if self.pub_state.get_subscription_count() < want:
@@ -68,77 +68,41 @@ class QuarterCarPlantNode(LoopNodeBase):
             missing.append(f'{self.sub_actuator.topic_name}: no publisher (actuator)')
         return missing
 
-    def _try_start(self) -> None:
-        missing = self.missing_peers()
-        if not missing:
-            self._start_timer.cancel()
-            steps = self.step_count or 'unbounded'
-            self.get_logger().info(f'peers matched; starting {steps} {self.shared.loop_mode} steps')
-            if self.lock_step:
-                self._publish_step()
-            else:
-                self.start_ticking()
-        elif self.steady.now().nanoseconds > self._start_deadline_ns:
-            self._start_timer.cancel()
-            self.get_logger().error(
-                f'peers not matched after start_timeout_s = {self.shared.start_timeout_s} s: ' + '; '.join(missing)
-            )
-            self.finish(EXIT_FAILURE)
-
-    # -- lock-step -------------------------------------------------------------------------------
-    def _publish_step(self) -> None:
-        stamp = self.k * self.dt_ns
-        self.pub_clock.publish(messages.clock(stamp))
-        self._publish_state(stamp)
-
-    def _publish_state(self, stamp_ns: int) -> None:
+    def publish_step(self, stamp_ns: int) -> None:
+        if self.pub_clock is not None:
+            self.pub_clock.publish(messages.clock(stamp_ns))
         out = self.plant.outputs()
-        self.pub_state.publish(messages.joint_state(plant_state_fields(self.plant.state, out), stamp_ns))
+        # The IMU before the state: a controller that answers the state then holds this step's IMU.
         specific_force = imu_specific_force_z(out.body_acceleration_m_s2, self.params.gravity_m_s2)
         self.pub_imu.publish(messages.imu(specific_force, stamp_ns, IMU_FRAME_ID))
+        self.pub_state.publish(messages.joint_state(plant_state_fields(self.plant.state, out), stamp_ns))
 
-    def _on_road(self, msg: JointState) -> None:
-        road = road_from_fields(messages.fields_of(msg))
-        if self.lock_step:
-            self.sync.put('road', messages.stamp_ns_of(msg), road)
-            self._advance()
-        else:
-            self._road = road
-
-    def _on_actuator(self, msg: JointState) -> None:
-        force = actuator_from_fields(messages.fields_of(msg)).force_n
-        if self.lock_step:
-            self.sync.put('force', messages.stamp_ns_of(msg), force)
-            self._advance()
-        else:
-            self._force_n = force
-
-    def _advance(self) -> None:
-        inputs = self.sync.take(self.k * self.dt_ns)
-        if inputs is None or self.done:
-            return
+    def advance(self, inputs: dict[str, Any], h_s: float) -> None:
         road: RoadSample = inputs['road']
-        self.plant.step(self.dt_s, road.height_m, road.rate_m_s, inputs['force'])
-        if self.last_step(self.k):
-            self.get_logger().info(f'run complete: {self.k + 1} steps')
-            self.finish()
-            return
-        self.k += 1
-        self._publish_step()
+        self.plant.step(h_s, road.height_m, road.rate_m_s, inputs['force'])
 
-    # -- real-time ----------------------------------------------------------------------------
-    def _tick(self) -> None:
-        now = self.steady.now().nanoseconds
-        if self._last_tick_ns is not None:
-            # Integrate over the time that really passed, so simulated time keeps up with the
-            # wall clock when a tick is late; capped so a stall cannot produce a huge step.
-            h = min((now - self._last_tick_ns) / 1e9, 10.0 * self.dt_s)
-            self.plant.step(h, self._road.height_m, self._road.rate_m_s, self._force_n)
-        self._last_tick_ns = now
-        self._publish_state(self.now_ns())
-        self.k += 1
-        if self.last_step(self.k - 1):
-            self.finish()
+    # -- real-time timing record ----------------------------------------------------------------
+    def real_time_input(self, name: str) -> None:
+        if self._timing is not None and name == 'force':
+            self._timing['force_arrival_ns'].append(self.now_ns())
+            self._timing['force_stamp_ns'].append(self.held['force'].stamp_ns)
+
+    def on_tick(self, now_steady_ns: int, stamp_ns: int) -> None:
+        if self._timing is not None:
+            applied = self.held['force'].stamp_ns
+            self._timing['tick_steady_ns'].append(now_steady_ns)
+            self._timing['state_stamp_ns'].append(stamp_ns)
+            # The force integrated in this tick's step (the one held before the tick).
+            self._timing['applied_stamp_ns'].append(-1 if applied is None else applied)
+
+    def finish_run(self, exit_code: int = 0, why: str = '') -> None:
+        if self._timing is not None and not self.done:
+            path = Path(self.loop_params.timing_record_path)
+            try:
+                np.savez(path, **{k: np.asarray(v, dtype=np.int64) for k, v in self._timing.items()})
+            except OSError as exc:
+                self.get_logger().error(f'timing_record_path: cannot write {path}: {exc}')
+        super().finish_run(exit_code, why)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -1,61 +1,38 @@
 """``road_generator``: publishes ``road/profile`` (height and rate under the wheel).
 
-Lock-step: on each plant state stamped t_k (of its own namespace), the road sample for t_k,
-stamped t_k. Following ``plant/state`` rather than the global ``/clock`` keeps corners that share a
-domain apart: each road answers its own plant.
-Real-time: from the first plant state on, a 1 kHz steady-clock timer samples the road at the time
-since the first tick.
+It answers ``plant/state`` of its own namespace: following the plant's state rather than the
+global ``/clock`` keeps corners that share a domain apart. Lock-step: for the state stamped t_k,
+the road sample for t_k, stamped t_k. Real time: for each plant state (``trigger: message``) or on
+its own 1 kHz timer (``trigger: timer``), the sample at the time since the first state, stamped
+with the state's stamp.
 """
 
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 from sensor_msgs.msg import JointState
 
 from suspension_ros.contract import PLANT_STATE, ROAD_PROFILE, road_fields
 from suspension_ros.core.road import RoadParams, make_road
 from suspension_ros.nodes import messages
-from suspension_ros.nodes.base import LoopNodeBase
 from suspension_ros.nodes.entry import run_node
-from suspension_ros.nodes.parameters import declare_group
+from suspension_ros.nodes.stage import ResponderStage
 
 
-class RoadGeneratorNode(LoopNodeBase):
+class RoadGeneratorNode(ResponderStage):
     """The road shell; the profiles are in :mod:`suspension_ros.core.road`."""
 
-    def __init__(self) -> None:
-        super().__init__('road_generator')
-        self.road = make_road(declare_group(self, RoadParams))
+    def __init__(self, **node_kwargs: Any) -> None:
+        super().__init__('road_generator', **node_kwargs)
+        self.road = make_road(self.groups[RoadParams])
         self.pub = self.create_publisher(JointState, ROAD_PROFILE.name, self.qos)
-        self.k = 0
-        self.create_subscription(JointState, PLANT_STATE.name, self._on_state, self.qos)
-        self._last_stamp = -1
-        self._t0_ns: int | None = None
+        # Only the stamp of the state matters here.
+        self.add_input('state', PLANT_STATE, JointState, lambda msg: None)
 
-    def _publish(self, t_ns: int, stamp_ns: int) -> None:
-        self.pub.publish(messages.joint_state(road_fields(self.road.sample(t_ns / 1e9)), stamp_ns))
-
-    def _on_state(self, msg: JointState) -> None:
-        if not self.lock_step:
-            self.start_ticking()
-            return
-        stamp = messages.stamp_ns_of(msg)
-        if stamp <= self._last_stamp:  # a repeated state: its sample is out already
-            return
-        self._last_stamp = stamp
-        self._publish(stamp, stamp)
-        if self.last_step(stamp // self.dt_ns):
-            self.finish()
-
-    def _tick(self) -> None:
-        now = self.steady.now().nanoseconds
-        if self._t0_ns is None:
-            self._t0_ns = now
-        self._publish(now - self._t0_ns, self.now_ns())
-        self.k += 1
-        if self.last_step(self.k - 1):
-            self.finish()
+    def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
+        self.pub.publish(messages.joint_state(road_fields(self.road.sample(t_s)), stamp_ns))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -232,7 +232,7 @@ def test_installed_loop_runs_in_lock_step(workspace: Path, tmp_path: Path) -> No
                 proc.wait()
     failed = {exe: r for exe, r in results.items() if r[0] != 0}
     assert not failed, '\n'.join(f'{exe} exited with {code}:\n{out}' for exe, (code, out) in failed.items())
-    assert 'run complete: 10 steps' in results['quarter_car_plant'][1]
+    assert 'finished: 10 steps' in results['quarter_car_plant'][1]
 
 
 def test_venv_is_an_ament_prefix() -> None:

@@ -1,0 +1,288 @@
+"""One stage of the 1 kHz loop (road generator, controller, actuator, plant): the loop driver.
+
+:class:`LoopStage` owns what the four loop nodes share, so that each node only supplies its
+compute step and its messages:
+
+- its parameter groups, declared from the one table :data:`~suspension_ros.core.scenario.NODE_PARAMS`;
+- its inputs: in lock-step collected per step by stamp (:class:`StepSync`), in real time held
+  latest (zero-order hold) with their stamps and arrival times;
+- when it runs: lock-step on the step's complete inputs; real time on each new trigger input
+  (``trigger: message``, the default) or on its own 1 kHz steady timer (``trigger: timer``);
+- stamping (lock-step ``k * dt`` exactly; real time the stamp of the input it answers), step
+  counting, finishing, the start deadline, and the cap on a measured real-time step.
+
+The plant is the one stage that owns the cycle (:class:`ClockOwnerStage`); the others answer it
+(:class:`ResponderStage`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from rclpy.subscription import Subscription
+
+from suspension_ros.contract import Topic
+from suspension_ros.core.scenario import NODE_PARAMS, SharedParams
+from suspension_ros.nodes import messages
+from suspension_ros.nodes.base import LoopNodeBase
+from suspension_ros.nodes.entry import EXIT_FAILURE
+from suspension_ros.nodes.parameters import declare_group
+from suspension_ros.nodes.qos import input_qos
+from suspension_ros.nodes.step_sync import StepSync
+
+#: A measured real-time step is capped at this many nominal steps, so a stall cannot produce a huge step.
+MAX_STEP_FACTOR = 10.0
+#: How often a real-time responder checks whether the publisher it answers is still there, s.
+PEER_CHECK_PERIOD_S = 0.1
+
+
+@dataclass
+class HeldInput:
+    """Real time: the newest value of an input (zero-order hold), with its stamp and arrival.
+
+    Attributes
+    ----------
+    value
+        The converted value (its initial value until a message arrived).
+    stamp_ns : int or None
+        Header stamp of the newest message, ns; None before the first one.
+    received_ns : int or None
+        Steady-clock time of its arrival, ns.
+    """
+
+    value: Any
+    stamp_ns: int | None = None
+    received_ns: int | None = None
+
+
+class LoopStage(LoopNodeBase):
+    """What every loop stage shares. Subclasses declare inputs with :meth:`add_input`.
+
+    Attributes
+    ----------
+    k : int
+        Steps (lock-step) or answers / ticks (real time) completed so far.
+    held : dict of str to HeldInput
+        Real time: the newest value of every input.
+    """
+
+    def __init__(self, node_name: str, **node_kwargs: Any) -> None:
+        super().__init__(node_name, **node_kwargs)
+        self.groups = {cls: declare_group(self, cls) for cls in NODE_PARAMS[node_name] if cls is not SharedParams}
+        self.input_qos = input_qos(self.shared)
+        self.k = 0
+        self.held: dict[str, HeldInput] = {}
+        self.input_subs: dict[str, Subscription] = {}
+        self._input_names: list[str] = []
+        self.sync: StepSync | None = None
+
+    def add_input(
+        self, name: str, topic: Topic, msg_type: type, convert: Callable[[Any], Any], initial: Any = None,
+    ) -> Subscription:
+        """Subscribe ``topic`` as input ``name``; ``convert(msg)`` gives the value the step uses."""
+        self._input_names.append(name)
+        self.held[name] = HeldInput(initial)
+        self.sync = StepSync(tuple(self._input_names))
+        on_value = self._on_lock_step_input if self.lock_step else self._on_real_time_input
+        stamp_of = messages.stamp_ns_of
+
+        def callback(msg: Any) -> None:
+            on_value(name, stamp_of(msg), convert(msg))
+
+        sub = self.create_subscription(msg_type, topic.name, callback, self.input_qos)
+        self.input_subs[name] = sub
+        return sub
+
+    def _on_lock_step_input(self, name: str, stamp_ns: int, value: Any) -> None:
+        self.sync.put(name, stamp_ns, value)
+        if self.done:
+            return
+        stamp = self.k * self.dt_ns
+        inputs = self.sync.take(stamp)
+        if inputs is not None:
+            self.lock_step_inputs(stamp, inputs)
+
+    def _on_real_time_input(self, name: str, stamp_ns: int, value: Any) -> None:
+        held = self.held[name]
+        held.value = value
+        held.stamp_ns = stamp_ns
+        held.received_ns = self.steady.now().nanoseconds
+        self.real_time_input(name)
+
+    def lock_step_inputs(self, stamp_ns: int, inputs: dict[str, Any]) -> None:
+        """Every input of step ``k`` (stamped ``stamp_ns``) is in."""
+        raise NotImplementedError
+
+    def real_time_input(self, name: str) -> None:
+        """Real time: input ``name`` was just updated in :attr:`held`."""
+
+    def held_values(self) -> dict[str, Any]:
+        return {name: h.value for name, h in self.held.items()}
+
+    def measured_step_s(self, now_ns: int, last_ns: int | None) -> float:
+        """Real time: the time since ``last_ns`` (steady ns), capped; dt before the first step."""
+        if last_ns is None:
+            return self.dt_s
+        return min((now_ns - last_ns) / 1e9, MAX_STEP_FACTOR * self.dt_s)
+
+    def last_step(self, k: int) -> bool:
+        """Whether step ``k`` (0-based) is the final step of a bounded run."""
+        return self.step_count is not None and k >= self.step_count - 1
+
+    def finish_run(self, exit_code: int = 0, why: str = '') -> None:
+        """Log how the run ended (once) and finish; ``k`` messages went out on each output."""
+        if self.done:
+            return
+        line = f'finished: {self.k} steps' + (f' ({why})' if why else '')
+        (self.get_logger().info if exit_code == 0 else self.get_logger().error)(line)
+        self.finish(exit_code)
+
+
+class ResponderStage(LoopStage):
+    """A stage that answers the plant: road generator, controller, actuator.
+
+    Class attributes
+    ----------------
+    TRIGGER : str
+        The input whose arrival runs the stage in real time with ``trigger: message``; its first
+        message also starts the run in timer mode.
+    STAMP_FROM : str
+        The input whose stamp the stage's outputs carry in real time (the plant state it answers).
+    """
+
+    TRIGGER = 'state'
+    STAMP_FROM = 'state'
+
+    def __init__(self, node_name: str, **node_kwargs: Any) -> None:
+        super().__init__(node_name, **node_kwargs)
+        self._started = False
+        self._last_answer_ns: int | None = None
+        self._first_stamp_ns: int | None = None
+        self._timer_mode = not self.lock_step and self.shared.trigger == 'timer'
+        self._start_deadline_ns = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
+        self._watch = self.steady_timer(PEER_CHECK_PERIOD_S, self._check_peers)
+
+    def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
+        """Compute and publish the answer stamped ``stamp_ns`` (time ``t_s`` of the run, s) over ``h_s``."""
+        raise NotImplementedError
+
+    # -- lock-step -----------------------------------------------------------------------------
+    def lock_step_inputs(self, stamp_ns: int, inputs: dict[str, Any]) -> None:
+        self._started = True
+        self.respond(stamp_ns, stamp_ns / 1e9, inputs, self.dt_s)
+        self.k += 1
+        if self.last_step(self.k - 1):
+            self.finish_run()
+
+    # -- real time -----------------------------------------------------------------------------
+    def real_time_input(self, name: str) -> None:
+        if name != self.TRIGGER or self.done:
+            return
+        if not self._started:
+            self._started = True
+            if self._timer_mode:
+                self.steady_timer(self.dt_s, self._answer)
+        if not self._timer_mode:
+            self._answer()
+
+    def _answer(self) -> None:
+        if self.done:
+            return
+        now = self.steady.now().nanoseconds
+        h = self.measured_step_s(now, self._last_answer_ns)
+        self._last_answer_ns = now
+        stamp = self.held[self.STAMP_FROM].stamp_ns
+        if stamp is None:  # timer mode before the stamped input arrived: the node clock
+            stamp = self.now_ns()
+        if self._first_stamp_ns is None:
+            self._first_stamp_ns = stamp
+        self.respond(stamp, (stamp - self._first_stamp_ns) / 1e9, self.held_values(), h)
+        self.k += 1
+        if self.last_step(self.k - 1):
+            self.finish_run()
+
+    # -- start and end -------------------------------------------------------------------------
+    def _check_peers(self) -> None:
+        """Start deadline; in a bounded real-time run, the end once the plant has left."""
+        if self.done:
+            return
+        trigger = self.input_subs[self.TRIGGER]
+        if not self._started:
+            if self.steady.now().nanoseconds > self._start_deadline_ns:
+                missing = [f'{s.topic_name} ({s.get_publisher_count()} publishers)' for s in self.input_subs.values()]
+                self.finish_run(EXIT_FAILURE, f'no step started within start_timeout_s = '
+                                f'{self.shared.start_timeout_s} s on: {", ".join(missing)}')
+            return
+        # Real time answers only the states that arrive (the newest, not every one), so a bounded
+        # run ends when the stage's source has gone rather than after exactly N answers.
+        if not self.lock_step and self.step_count is not None and trigger.get_publisher_count() == 0:
+            self.finish_run(why=f'{trigger.topic_name}: its publisher left')
+
+
+class ClockOwnerStage(LoopStage):
+    """The stage that owns the cycle (the plant): lock-step steps, or the real-time 1 kHz timer.
+
+    Lock-step, per step k: :meth:`publish_step` at ``t_k``; once every input stamped ``t_k`` is in,
+    :meth:`advance` over dt, then step k+1. Real time: each tick :meth:`advance` over the
+    measured time since the last tick with the held inputs, then :meth:`publish_step` stamped
+    with the node clock. Both start once :meth:`missing_peers` is empty (the start gate).
+    """
+
+    def __init__(self, node_name: str, **node_kwargs: Any) -> None:
+        super().__init__(node_name, **node_kwargs)
+        self._last_tick_ns: int | None = None
+        self._start_deadline_ns = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
+        self._start_timer = self.steady_timer(0.005, self._try_start)
+
+    def missing_peers(self) -> list[str]:
+        """What is not matched yet, as readable items (empty when step 0 may start)."""
+        raise NotImplementedError
+
+    def publish_step(self, stamp_ns: int) -> None:
+        raise NotImplementedError
+
+    def advance(self, inputs: dict[str, Any], h_s: float) -> None:
+        raise NotImplementedError
+
+    def on_tick(self, now_steady_ns: int, stamp_ns: int) -> None:
+        """Real time: called after each tick's publish (timing records)."""
+
+    def _try_start(self) -> None:
+        missing = self.missing_peers()
+        if not missing:
+            self._start_timer.cancel()
+            steps = self.step_count or 'unbounded'
+            self.get_logger().info(f'peers matched; starting {steps} {self.shared.loop_mode} steps')
+            if self.lock_step:
+                self.publish_step(0)
+            else:
+                self.steady_timer(self.dt_s, self._tick)
+        elif self.steady.now().nanoseconds > self._start_deadline_ns:
+            self._start_timer.cancel()
+            self.finish_run(EXIT_FAILURE, f'peers not matched after start_timeout_s = {self.shared.start_timeout_s} s: '
+                            + '; '.join(missing))
+
+    def lock_step_inputs(self, stamp_ns: int, inputs: dict[str, Any]) -> None:
+        self.advance(inputs, self.dt_s)
+        self.k += 1
+        if self.last_step(self.k - 1):
+            self.finish_run()
+            return
+        self.publish_step(self.k * self.dt_ns)
+
+    def _tick(self) -> None:
+        if self.done:
+            return
+        now = self.steady.now().nanoseconds
+        if self._last_tick_ns is not None:
+            # Integrate over the time that really passed, so simulated time keeps up with the
+            # wall clock when a tick is late.
+            self.advance(self.held_values(), self.measured_step_s(now, self._last_tick_ns))
+        self._last_tick_ns = now
+        stamp = self.now_ns()
+        self.publish_step(stamp)
+        self.on_tick(now, stamp)
+        self.k += 1
+        if self.last_step(self.k - 1):
+            self.finish_run()
