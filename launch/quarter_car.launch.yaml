@@ -1,14 +1,22 @@
-# The quarter-car loop: recorder, road, controller, actuator and plant, one process each.
+# The quarter-car loop: recorder, road, controller, actuator and plant, one process each
+# (one_process:=true: the recorder, and the four loop nodes in one process).
 #
 # Full ROS 2 install:   ros2 launch suspension_ros quarter_car.launch.yaml [scenario:=FILE] [bag:=DIR] ...
 # Here (no launch):     suspension-launch launch/quarter_car.launch.yaml [scenario:=FILE] [bag:=DIR] ...
 #                       (the same command lines as launch_ros builds; see suspension_ros/cli/launch.py)
 #
-# Every node reads the scenario file and gets loop_mode and use_sim_time; values given here come
-# after the file and win over it (launch_ros writes them to a params file keyed by the node's full
-# name). In lock-step the plant owns /clock, so every node uses sim time (use_sim_time follows
-# loop_mode unless given), and the plant starts step 0 only once road generator, controller,
-# actuator and recorder all subscribe plant/state (min_state_subscribers: 4).
+# Every node reads the scenario file and gets loop_mode; values given here come after the file and
+# win over it (launch_ros writes them to a params file keyed by the node's full name). No node uses
+# sim time: in lock-step every stamp is k * time_step_s (the recorder logs each message at its
+# header stamp), in real time they are wall-clock stamps; the plant still publishes /clock in
+# lock-step for any other node that wants it. The plant starts step 0 only once road generator,
+# controller, actuator and recorder all subscribe plant/state (min_state_subscribers: 4).
+#
+# one_process:=true starts road_generator, controller, actuator and quarter_car_plant as four
+# nodes of one suspension_loop process. That entry has no name (a name becomes a __node remap,
+# which would rename every node of the process), so launch_ros keys its name/value params "/**",
+# read by all four nodes; values for one node (min_state_subscribers, controller:=TYPE) come from
+# config/one_process*.yaml, "/**/<node>" sections given after the scenario.
 #
 # Real time until stopped:  loop_mode:=real_time  with duration_s: 0.0 in the scenario, and stop
 # with Ctrl-C (or suspension-launch --duration S, which stops the recorder last).
@@ -24,22 +32,25 @@ launch:
   - arg:
       name: loop_mode
       default: lock_step
-      description: lock_step (deterministic, the plant owns /clock) or real_time (1 kHz steady timers)
+      description: lock_step (deterministic, the plant drives every step) or real_time (1 kHz steady timers)
       choice:
         - value: lock_step
         - value: real_time
   - arg:
-      name: use_sim_time
-      default: $(equals $(var loop_mode) lock_step)
-      description: nodes follow /clock (default - true in lock_step, false in real_time)
-  - arg:
       name: controller
       default: ''
-      description: controller type, passive or skyhook (empty - keep the scenario file's)
+      description: controller type, e.g. passive or skyhook (empty - keep the scenario file's)
   - arg:
       name: bag
       default: ''
       description: bag folder to create (empty - the recorder's default, bag_<date>_<time> in the working directory)
+  - arg:
+      name: one_process
+      default: 'false'
+      description: true - road generator, controller, actuator and plant as four nodes of one suspension_loop process (the recorder stays a process of its own)
+      choice:
+        - value: 'false'
+        - value: 'true'
 
   # First, so that it is subscribed before the plant publishes step 0.
   - node:
@@ -52,14 +63,14 @@ launch:
         - from: $(var scenario)
         - name: loop_mode
           value: $(var loop_mode)
-        - name: use_sim_time
-          value: $(var use_sim_time)
         # Quoted: launch_ros reads a substituted value as YAML; the quotes keep it a string, also
         # when empty (an empty value is no YAML value and launch_ros rejects it).
         - name: bag_path
           value: "'$(var bag)'"
 
+  # -- one process per node (one_process:=false) ------------------------------------------------
   - node:
+      unless: $(var one_process)
       pkg: suspension_ros
       exec: road_generator
       name: road_generator
@@ -69,15 +80,13 @@ launch:
         - from: $(var scenario)
         - name: loop_mode
           value: $(var loop_mode)
-        - name: use_sim_time
-          value: $(var use_sim_time)
 
   # The controller twice: with the scenario's type, or with the one given as controller:=TYPE.
   # (A parameter cannot be left out conditionally, a node can. The "_" keeps both operands of
   # equals non-empty: an empty quoted operand is not read as an empty string by every launch
   # release.)
   - node:
-      if: $(equals _$(var controller) _)
+      if: $(and $(not $(var one_process)) $(equals _$(var controller) _))
       pkg: suspension_ros
       exec: controller
       name: controller
@@ -87,10 +96,8 @@ launch:
         - from: $(var scenario)
         - name: loop_mode
           value: $(var loop_mode)
-        - name: use_sim_time
-          value: $(var use_sim_time)
   - node:
-      unless: $(equals _$(var controller) _)
+      if: $(and $(not $(var one_process)) $(not-equals _$(var controller) _))
       pkg: suspension_ros
       exec: controller
       name: controller
@@ -100,12 +107,11 @@ launch:
         - from: $(var scenario)
         - name: loop_mode
           value: $(var loop_mode)
-        - name: use_sim_time
-          value: $(var use_sim_time)
         - name: type
           value: $(var controller)
 
   - node:
+      unless: $(var one_process)
       pkg: suspension_ros
       exec: actuator
       name: actuator
@@ -115,11 +121,10 @@ launch:
         - from: $(var scenario)
         - name: loop_mode
           value: $(var loop_mode)
-        - name: use_sim_time
-          value: $(var use_sim_time)
 
   # Last: in lock-step it waits for its peers and then drives every step.
   - node:
+      unless: $(var one_process)
       pkg: suspension_ros
       exec: quarter_car_plant
       name: quarter_car_plant
@@ -129,8 +134,35 @@ launch:
         - from: $(var scenario)
         - name: loop_mode
           value: $(var loop_mode)
-        - name: use_sim_time
-          value: $(var use_sim_time)
         # road_generator, controller, actuator and bag_recorder
         - name: min_state_subscribers
           value: 4
+
+  # -- the four loop nodes in one process (one_process:=true) -----------------------------------
+  # No name: see the header. loop_mode is a "/**" value (shared by every node anyway); the
+  # node-specific values come from the "/**/<node>" sections of config/one_process*.yaml.
+  - node:
+      if: $(and $(var one_process) $(equals _$(var controller) _))
+      pkg: suspension_ros
+      exec: suspension_loop
+      namespace: $(var namespace)
+      output: screen
+      param:
+        - from: $(var scenario)
+        - name: loop_mode
+          value: $(var loop_mode)
+        - from: $(find-pkg-share suspension_ros)/config/one_process.yaml
+  - node:
+      if: $(and $(var one_process) $(not-equals _$(var controller) _))
+      pkg: suspension_ros
+      exec: suspension_loop
+      namespace: $(var namespace)
+      output: screen
+      param:
+        - from: $(var scenario)
+        - name: loop_mode
+          value: $(var loop_mode)
+        - from: $(find-pkg-share suspension_ros)/config/one_process.yaml
+        # type: '$(var controller)' in a /**/controller section
+        - from: $(find-pkg-share suspension_ros)/config/one_process_controller.yaml
+          allow_substs: true

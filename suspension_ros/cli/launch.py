@@ -1,9 +1,16 @@
-"""``suspension-launch``: start the nodes of a launch file, one process each, as launch_ros would.
+"""``suspension-launch``: start the node processes of a launch file, as launch_ros would.
 
 For machines without ``ros2 launch`` (the ROS 2 wheels bring no launch, launch_ros or ros2cli)::
 
     suspension-launch launch/quarter_car.launch.yaml scenario:=my.yaml bag:=out/bag
     suspension-launch suspension_ros quarter_car.launch.yaml loop_mode:=real_time --duration 10
+    suspension-launch launch/quarter_car.launch.yaml one_process:=true
+
+``one_process:=true`` (an argument of ``quarter_car.launch.yaml``) runs road generator,
+controller, actuator and plant as four nodes of one ``suspension_loop`` process, the recorder as a
+process of its own. A node entry without ``name`` is started as launch_ros starts it: no
+``__node`` remap (it would rename every node of the process) and its name/value params keyed
+``/**``.
 
 The launch file is the standard YAML one (see :mod:`suspension_ros.launching.launch_file` for the
 subset read). Each node runs as ``<prefix>/lib/<pkg>/<exe> --ros-args -r __node:=... -r __ns:=...
@@ -42,6 +49,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog='suspension-launch',
         description='Start the nodes of a ROS 2 YAML launch file as launch_ros would, without ROS 2 launch.',
+        epilog='Examples: suspension-launch launch/quarter_car.launch.yaml controller:=skyhook bag:=out/run1; '
+        'suspension-launch launch/quarter_car.launch.yaml one_process:=true (road generator, controller, '
+        'actuator and plant as four nodes of one suspension_loop process, the recorder separate; see '
+        'README "One process"). -s lists the arguments of a launch file.',
     )
     parser.add_argument('launch_file', help='launch file path, or a PACKAGE name followed by the launch file name')
     parser.add_argument('arguments', nargs='*', metavar='name:=value', help='launch arguments (as for ros2 launch)')

@@ -7,7 +7,9 @@ under ``ros2 launch``. What is read here is the subset a node graph needs:
 - ``node``: ``pkg``, ``exec``, ``name``, ``namespace``, ``param``, ``remap``, ``args``,
   ``ros_args``, ``exec_name``, ``output`` (accepted; every child's output is forwarded) and the
   conditions ``if`` / ``unless``;
-- ``param``: ``from`` (a params file), or ``name`` with ``value`` or nested ``param`` entries.
+- ``param``: ``from`` (a params file, optionally with ``allow_substs``: its text is substituted
+  before the node gets it, as launch_ros does), or ``name`` with ``value`` or nested ``param``
+  entries.
 
 Anything else is refused with a message that names it, rather than silently ignored.
 
@@ -60,9 +62,14 @@ class ArgumentDeclaration:
 
 @dataclass(frozen=True)
 class ParamFile:
-    """``param: - from: PATH``: passed on as ``--params-file PATH``."""
+    """``param: - from: PATH``: passed on as ``--params-file PATH``.
+
+    With ``allow_substs: true`` launch_ros performs the substitutions in the file's text and hands
+    the node a temporary copy; ``text`` holds that substituted text (None: the file as it is).
+    """
 
     path: str
+    text: str | None = None
 
 
 @dataclass(frozen=True)
@@ -331,18 +338,43 @@ def _parameters(entries: Any, ev: _Evaluator, where: str) -> tuple[ParamFile | P
 
     for entry in entries:
         if 'from' in entry:
-            extra = sorted(set(entry) - {'from'})
+            extra = sorted(set(entry) - {'from', 'allow_substs'})
             if extra:
-                raise LaunchFileError(f"{where}: param with 'from' takes no other attribute, got {', '.join(extra)}")
+                raise LaunchFileError(
+                    f"{where}: param with 'from' takes only 'allow_substs' besides, got {', '.join(extra)}"
+                )
             flush()
             at = f'{where}: param from'
-            out.append(ParamFile(ev.text(_text(entry, 'from', at, required=True), at)))
+            path = ev.text(_text(entry, 'from', at, required=True), at)
+            out.append(_param_file(path, entry.get('allow_substs', False), ev, at))
+        elif 'allow_substs' in entry:
+            raise LaunchFileError(f"{where}: 'allow_substs' can only be used together with 'from'")
         elif 'name' in entry:
             pending.update(named(entry, '', f'{where}: param'))
         else:
             raise LaunchFileError(f"{where}: each param needs 'from' (a params file) or 'name'")
     flush()
     return tuple(out)
+
+
+def _param_file(path: str, allow_substs: Any, ev: _Evaluator, at: str) -> ParamFile:
+    """A ``from`` params file; with ``allow_substs`` its text substituted now (launch_ros reads it at launch)."""
+    if isinstance(allow_substs, str):
+        allow_substs = evaluate_condition(ev.text(allow_substs, f'{at}: allow_substs'), f'{at}: allow_substs')
+    elif not isinstance(allow_substs, bool):
+        raise LaunchFileError(f"{at}: 'allow_substs' must be true or false, got {allow_substs!r}")
+    if not allow_substs:
+        return ParamFile(path)
+    try:
+        raw = Path(path).read_text()
+    except OSError as exc:
+        raise LaunchFileError(f'{at}: params file {path} (allow_substs): cannot read it: {exc.strerror}') from exc
+    text = ev.text(raw, f'{at} {path} (allow_substs)')
+    try:
+        yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise LaunchFileError(f'{at}: params file {path} is not valid YAML once substituted: {exc}') from exc
+    return ParamFile(path, text)
 
 
 def _remappings(entries: Any, ev: _Evaluator, where: str) -> tuple[tuple[str, str], ...]:

@@ -8,8 +8,10 @@ backslash takes the next character literally. Outside a substitution, quotes are
 (``"'$(var x)'"`` gives ``'`` + x + ``'``: the launch_ros idiom that keeps a value a string).
 
 Supported: ``var`` (1-2 args), ``env`` (1-2), ``find-pkg-share``, ``find-pkg-prefix``, ``dirname``,
-``filename``, ``equals`` and ``not-equals`` (with launch's bool and float rules). Others
-(``eval``, ``command``, ``anon`` ...) are refused with a message naming them.
+``filename``, ``equals`` and ``not-equals`` (with launch's bool and float rules), and the boolean
+``not`` (1 arg), ``and``, ``or`` (2 args each; operands ``true``/``1``/``false``/``0`` in any case,
+result ``true`` or ``false``), as launch's NotSubstitution, AndSubstitution and OrSubstitution.
+Others (``eval``, ``command``, ``anon`` ...) are refused with a message naming them.
 """
 
 from __future__ import annotations
@@ -178,6 +180,16 @@ def _equals(left: str, right: str) -> bool:
     return left == right
 
 
+def _as_bool(text: str, sub: Substitution, i: int) -> bool:
+    """An operand of ``not``/``and``/``or``: true/1 or false/0 (any case), else an error."""
+    value = text.lower()
+    if value in ('true', '1'):
+        return True
+    if value in ('false', '0'):
+        return False
+    raise SubstitutionError(f'$({sub.name} ...): operand {i + 1} is {text!r}, expected true, false, 1 or 0')
+
+
 def _arity(sub: Substitution, low: int, high: int) -> None:
     n = len(sub.args)
     if not low <= n <= high:
@@ -242,9 +254,17 @@ def _perform_one(sub: Substitution, ctx: SubstitutionContext) -> str:
         _arity(sub, 2, 2)
         same = _equals(arg(0), arg(1))
         return str(same if name == 'equals' else not same).lower()
+    if name == 'not':
+        _arity(sub, 1, 1)
+        return str(not _as_bool(arg(0), sub, 0)).lower()
+    if name in ('and', 'or'):
+        _arity(sub, 2, 2)
+        # Both operands are performed and checked, as launch does (no short-circuit).
+        left, right = (_as_bool(arg(i), sub, i) for i in (0, 1))
+        return str(left and right if name == 'and' else left or right).lower()
     raise SubstitutionError(
         f'$({name} ...) is not supported by suspension-launch; supported: var, env, find-pkg-share, '
-        'find-pkg-prefix, dirname, filename, equals, not-equals'
+        'find-pkg-prefix, dirname, filename, equals, not-equals, not, and, or'
     )
 
 

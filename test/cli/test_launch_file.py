@@ -25,16 +25,23 @@ REPO = Path(__file__).resolve().parents[2]
 LAUNCH_FILE = REPO / 'launch' / 'quarter_car.launch.yaml'
 PKG = 'suspension_ros'
 NODES = ('bag_recorder', 'road_generator', 'controller', 'actuator', 'quarter_car_plant')
+LOOP_PROCESS = 'suspension_loop'
+#: The node-specific params files of one_process:=true, copied into the fake prefix.
+ONE_PROCESS_FILES = ('one_process.yaml', 'one_process_controller.yaml')
+ARGUMENTS = ['scenario', 'namespace', 'loop_mode', 'controller', 'bag', 'one_process']
 
 
-def make_prefix(root: Path, package: str = PKG, executables: tuple[str, ...] = NODES) -> Path:
-    """A minimal ament prefix: index marker, share/<pkg>/config, lib/<pkg>/<exe> scripts."""
+def make_prefix(root: Path, package: str = PKG, executables: tuple[str, ...] = (*NODES, LOOP_PROCESS)) -> Path:
+    """A minimal ament prefix: index marker, share/<pkg>/config (with the launch file's own params
+    files), lib/<pkg>/<exe> scripts."""
     marker = root / 'share' / 'ament_index' / 'resource_index' / 'packages' / package
     marker.parent.mkdir(parents=True)
     marker.touch()
     config = root / 'share' / package / 'config'
     config.mkdir(parents=True)
     (config / 'quarter_car_bump.yaml').write_text('/**:\n  ros__parameters:\n    duration_s: 1.0\n')
+    for name in ONE_PROCESS_FILES:
+        (config / name).write_text((REPO / 'config' / name).read_text())
     lib = root / 'lib' / package
     lib.mkdir(parents=True)
     for exe in executables:
@@ -77,9 +84,10 @@ def values_of(spec) -> dict:  # noqa: ANN001 - test helper
 
 def test_real_launch_file_declares_the_documented_arguments() -> None:
     decls = {d.name: d for d in declared_arguments(LAUNCH_FILE)}
-    assert list(decls) == ['scenario', 'namespace', 'loop_mode', 'use_sim_time', 'controller', 'bag']
+    assert list(decls) == ARGUMENTS
     assert decls['scenario'].default == '$(find-pkg-share suspension_ros)/config/quarter_car_bump.yaml'
     assert decls['loop_mode'].choices == ('lock_step', 'real_time')
+    assert decls['one_process'].default == 'false' and decls['one_process'].choices == ('false', 'true')
     assert decls['namespace'].default == '' and decls['controller'].default == '' and decls['bag'].default == ''
 
 
@@ -89,14 +97,13 @@ def test_real_launch_file_defaults(index: AmentIndex, prefix: Path) -> None:
     assert [n.name for n in plan.nodes] == list(NODES)
     scenario = str(prefix / 'share' / PKG / 'config' / 'quarter_car_bump.yaml')
     assert plan.arguments['scenario'] == scenario
-    assert plan.arguments['use_sim_time'] == 'true'  # follows loop_mode
     for spec in plan.nodes:
         assert spec.package == PKG and spec.executable == spec.name
         assert spec.namespace == '/'
         assert spec.parameters[0] == ParamFile(scenario)
         values = values_of(spec)
         assert values['loop_mode'] == 'lock_step'
-        assert values['use_sim_time'] is True
+        assert 'use_sim_time' not in values  # stamps are k * dt in lock-step; no node follows /clock
     assert values_of(node(plan, 'quarter_car_plant'))['min_state_subscribers'] == 4
     assert isinstance(values_of(node(plan, 'quarter_car_plant'))['min_state_subscribers'], int)
     assert values_of(node(plan, 'bag_recorder'))['bag_path'] == ''  # the recorder picks its own name
@@ -119,17 +126,17 @@ def test_real_launch_file_overrides(index: AmentIndex, tmp_path: Path) -> None:
     assert [n.name for n in plan.nodes] == list(NODES)
     assert all(n.namespace == '/front_left' for n in plan.nodes)
     assert all(n.parameters[0] == ParamFile(str(scenario)) for n in plan.nodes)
-    assert all(values_of(n)['use_sim_time'] is False for n in plan.nodes)  # real_time: wall clock
+    assert not any('use_sim_time' in values_of(n) for n in plan.nodes)
     assert all(values_of(n)['loop_mode'] == 'real_time' for n in plan.nodes)
     assert values_of(node(plan, 'controller'))['type'] == 'skyhook'
     assert values_of(node(plan, 'bag_recorder'))['bag_path'] == f'{tmp_path}/bag'
     assert node(plan, 'controller').fully_qualified_name == '/front_left/controller'
-    assert len(plan.skipped) == 1  # the controller entry without the type override
+    assert len(plan.skipped) == 3  # the controller entry without the type override, both one-process entries
 
 
-def test_use_sim_time_can_be_given_explicitly(index: AmentIndex) -> None:
-    plan = load_launch_file(LAUNCH_FILE, {'use_sim_time': 'false'}, environment={}, index=index)
-    assert all(values_of(n)['use_sim_time'] is False for n in plan.nodes)
+def test_use_sim_time_is_no_longer_an_argument(index: AmentIndex) -> None:
+    with pytest.raises(LaunchArgumentError, match='use_sim_time not declared'):
+        load_launch_file(LAUNCH_FILE, {'use_sim_time': 'true'}, environment={}, index=index)
 
 
 def test_command_lines_are_those_launch_ros_builds(index: AmentIndex, prefix: Path, tmp_path: Path) -> None:
@@ -148,8 +155,94 @@ def test_command_lines_are_those_launch_ros_builds(index: AmentIndex, prefix: Pa
     ]
     # Keyed by the fully qualified name: later than the scenario's /**/controller, so it wins.
     assert yaml.safe_load(generated.read_text()) == {
-        '/front_left/controller': {'ros__parameters': {'loop_mode': 'lock_step', 'use_sim_time': True, 'type': 'skyhook'}}
+        '/front_left/controller': {'ros__parameters': {'loop_mode': 'lock_step', 'type': 'skyhook'}}
     }
+
+
+# -- the real launch file, one process ---------------------------------------------------------
+
+def test_one_process_starts_the_recorder_and_one_loop_process(index: AmentIndex, prefix: Path) -> None:
+    plan = load_launch_file(LAUNCH_FILE, {'one_process': 'true'}, environment={}, index=index)
+    recorder, loop = plan.nodes
+    assert recorder.name == 'bag_recorder' and recorder.is_recorder  # first, and still its own process
+    assert loop.package == PKG and loop.executable == LOOP_PROCESS
+    assert loop.name is None  # a name would be a __node remap: every node of the process renamed
+    assert loop.label == LOOP_PROCESS and not loop.is_recorder
+    assert loop.params_key == '/**'  # launch_ros: the node name is not fully specified
+    config = prefix / 'share' / PKG / 'config'
+    assert loop.parameters == (
+        ParamFile(str(config / 'quarter_car_bump.yaml')),
+        ParamValues({'loop_mode': 'lock_step'}),
+        ParamFile(str(config / 'one_process.yaml')),
+    )
+    assert len(plan.skipped) == 6  # the four separate loop nodes (controller twice), the other loop entry
+
+
+def test_one_process_command_line_and_params_files(index: AmentIndex, prefix: Path, tmp_path: Path) -> None:
+    plan = load_launch_file(
+        LAUNCH_FILE, {'one_process': 'true', 'namespace': '/front_left', 'controller': 'skyhook', 'loop_mode': 'real_time'},
+        environment={}, index=index,
+    )
+    loop = plan.nodes[1]
+    params_dir = tmp_path / 'params'
+    params_dir.mkdir()
+    cmd = build_command(loop, index.executable(PKG, LOOP_PROCESS), params_dir, '01_suspension_loop')
+    config = prefix / 'share' / PKG / 'config'
+    assert cmd == [
+        str(prefix / 'lib' / PKG / LOOP_PROCESS), '--ros-args',
+        '-r', '__ns:=/front_left',  # no __node remap
+        '--params-file', str(config / 'quarter_car_bump.yaml'),
+        '--params-file', str(params_dir / '01_suspension_loop_1.yaml'),
+        '--params-file', str(config / 'one_process.yaml'),
+        '--params-file', str(params_dir / '01_suspension_loop_3.yaml'),  # the substituted copy
+    ]
+    # Read by all four nodes of the process:
+    assert yaml.safe_load((params_dir / '01_suspension_loop_1.yaml').read_text()) == {
+        '/**': {'ros__parameters': {'loop_mode': 'real_time'}}
+    }
+    # Node-specific, after the scenario (a later /**/<node> section wins over the scenario's):
+    assert yaml.safe_load((config / 'one_process.yaml').read_text()) == {
+        '/**/quarter_car_plant': {'ros__parameters': {'min_state_subscribers': 4}}
+    }
+    assert yaml.safe_load((params_dir / '01_suspension_loop_3.yaml').read_text()) == {
+        '/**/controller': {'ros__parameters': {'type': 'skyhook'}}
+    }
+
+
+def test_one_process_argument_must_be_true_or_false(index: AmentIndex) -> None:
+    with pytest.raises(LaunchArgumentError, match=r'one_process:=yes is not valid; choices: false, true'):
+        load_launch_file(LAUNCH_FILE, {'one_process': 'yes'}, environment={}, index=index)
+
+
+def test_params_file_with_allow_substs(tmp_path: Path, index: AmentIndex) -> None:
+    template = write(tmp_path, "/**/x:\n  ros__parameters:\n    k: '$(var k)'\n    n: $(var n)\n", 'template.yaml')
+    path = write(tmp_path, f"""
+launch:
+  - arg: {{name: k, default: hello}}
+  - arg: {{name: n, default: '3'}}
+  - arg: {{name: subst, default: 'true'}}
+  - node:
+      pkg: suspension_ros
+      exec: actuator
+      param:
+        - {{from: {template}, allow_substs: true}}
+        - {{from: {template}, allow_substs: $(var subst)}}
+        - {{from: {template}}}
+""")
+    spec = load_launch_file(path, {'subst': 'false'}, environment={}, index=index).nodes[0]
+    text = "/**/x:\n  ros__parameters:\n    k: 'hello'\n    n: 3\n"
+    assert spec.parameters == (ParamFile(str(template), text), ParamFile(str(template)), ParamFile(str(template)))
+    cmd = build_command(spec, 'actuator', tmp_path, '00_a')
+    assert cmd == ['actuator', '--ros-args', '--params-file', str(tmp_path / '00_a_0.yaml'),
+                   '--params-file', str(template), '--params-file', str(template)]
+    assert (tmp_path / '00_a_0.yaml').read_text() == text
+    bad = write(tmp_path, 'launch:\n  - node: {pkg: p, exec: e, param: [{name: a, value: 1, allow_substs: true}]}\n', 'bad.yaml')
+    with pytest.raises(LaunchFileError, match=r"'allow_substs' can only be used together with 'from'"):
+        load_launch_file(bad, {}, environment={}, index=index)
+    broken = write(tmp_path, 'a: $(var nope)\n', 'broken.yaml')
+    bad = write(tmp_path, f'launch:\n  - node: {{pkg: p, exec: e, param: [{{from: {broken}, allow_substs: true}}]}}\n', 'bad2.yaml')
+    with pytest.raises(LaunchFileError, match=r"broken.yaml \(allow_substs\): \$\(var nope\): launch configuration 'nope'"):
+        load_launch_file(bad, {}, environment={}, index=index)
 
 
 # -- arguments ---------------------------------------------------------------------------------
@@ -228,6 +321,12 @@ def context(env: dict[str, str] | None = None, **configurations: str) -> Substit
         ('$(equals abc abd)', 'false'),
         ('$(not-equals abc abd)', 'true'),
         ('$(equals _$(var empty) _)', 'true'),
+        ('$(not $(var a))', 'false'),  # launch's boolean substitutions
+        ('$(not FALSE)', 'true'),
+        ('$(and $(var a) $(not 0))', 'true'),
+        ('$(and true false)', 'false'),
+        ('$(or false $(equals $(var b) two))', 'true'),
+        ('$(or 0 0)', 'false'),
     ],
 )
 def test_substitutions(text: str, expected: str) -> None:
@@ -246,6 +345,9 @@ def test_substitutions(text: str, expected: str) -> None:
         ('$(var  a)', r'empty argument'),
         ('$(equals a)', r'takes 2 argument'),
         ('$(find-pkg-share nope_pkg)', r'find-pkg-share nope_pkg\): no nope_pkg'),
+        ('$(not maybe)', r"\$\(not \.\.\.\): operand 1 is 'maybe', expected true, false, 1 or 0"),
+        ('$(and true)', r'takes 2 argument'),
+        ('$(or true two)', r'operand 2 is'),
     ],
 )
 def test_substitution_errors(text: str, message: str) -> None:
@@ -456,8 +558,15 @@ def test_cli_errors_and_show_args(tmp_path: Path, capsys: pytest.CaptureFixture[
     assert 'cannot read launch file' in capsys.readouterr().err
     assert launch_cli.main(['-s', str(LAUNCH_FILE)]) == 0
     out = capsys.readouterr().out
-    for name in ('scenario', 'namespace', 'loop_mode', 'use_sim_time', 'controller', 'bag'):
+    for name in ARGUMENTS:
         assert f"'{name}'" in out
+
+
+def test_cli_help_mentions_one_process(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        launch_cli.main(['--help'])
+    out = ' '.join(capsys.readouterr().out.split())
+    assert 'one_process:=true' in out and 'suspension_loop' in out
 
 
 def test_runner_does_not_import_rclpy() -> None:

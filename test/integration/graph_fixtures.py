@@ -359,8 +359,9 @@ def start_graph(
     """Start the five nodes of one corner (recorder, road, controller, actuator, plant).
 
     ``node_args`` adds ``--ros-args`` items per node (e.g. ``{'controller': ['-p', 'type:=skyhook']}``),
-    after ``common_args``. In lock-step every node but the plant (which publishes /clock) uses
-    simulated time, as the launch file does.
+    after ``common_args``. No node is given ``use_sim_time``, as in the launch file: in lock-step
+    every stamp is ``k * time_step_s`` and the recorder logs each message at its header stamp.
+    ``lock_step`` no longer changes the command lines (kept for the callers that pass it).
     """
     node_args = node_args or {}
     prefix = (namespace or '').strip('/')
@@ -371,8 +372,6 @@ def start_graph(
             args += ['-p', f'bag_path:={bag}']
         if node == 'quarter_car_plant':
             args += ['-p', 'min_state_subscribers:=4']
-        elif lock_step:
-            args += ['-p', 'use_sim_time:=true']
         args += list(node_args.get(node, ()))
         label = f'{prefix}/{node}' if prefix else node
         processes[node] = group.start(label, node_argv(node, scenario, namespace=namespace, args=args))
