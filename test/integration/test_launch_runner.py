@@ -1,4 +1,5 @@
-"""``suspension-launch`` runs the real launch file: five node processes, one bag, clean exits.
+"""``suspension-launch`` runs the real launch file: five node processes (or the recorder and one
+``suspension_loop`` process with ``one_process:=true``), one bag, clean exits.
 
 Every run resolves the executables in the venv as an ament prefix (``make venv``), with the
 environment of the test (conftest: LOCALHOST discovery, a random domain). Each run is bounded
@@ -15,8 +16,12 @@ import sys
 import time
 from pathlib import Path
 
+import json
+
 import pytest
 from rosbags.rosbag2 import Reader
+
+from suspension_ros.launching import AmentIndex, build_command, load_launch_file
 
 pytestmark = pytest.mark.integration
 
@@ -148,3 +153,66 @@ def test_sigint_to_the_runner_stops_every_node_cleanly(tmp_path: Path) -> None:
         assert f'{name} finished cleanly' in err, text
     # Closed cleanly, with every loop topic (how many steps ran before the signal is timing).
     assert set(bag_counts(bag)) == {f'/{t}' for t in LOOP_TOPICS}
+
+
+# -- one process -------------------------------------------------------------------------------
+
+LOOP_NODES = ('road_generator', 'controller', 'actuator', 'quarter_car_plant')
+#: Creates the four loop nodes under their own names in one process with the given global
+#: arguments, as suspension_loop does, and prints the parameter overrides each of them receives.
+OVERRIDES_PROBE = f"""
+import json, sys, rclpy
+from rclpy.node import Node
+rclpy.init(args=sys.argv)
+out = {{}}
+for name in {LOOP_NODES!r}:
+    node = Node(name)
+    out[node.get_fully_qualified_name()] = {{k: p.value for k, p in node._parameter_overrides.items()}}
+    node.destroy_node()
+rclpy.shutdown()
+print(json.dumps(out))
+"""
+
+
+def test_one_process_params_reach_the_right_nodes(tmp_path: Path) -> None:
+    """rcl's precedence with the command line the launch file gives suspension_loop.
+
+    The scenario sets both type parameters in node sections; controller:=skyhook must win for
+    the controller only, min_state_subscribers reach the plant, loop_mode every node.
+    """
+    scen = scenario(tmp_path, LOCK_STEP_200, plant='    min_state_subscribers: 1\n')
+    scen.write_text(scen.read_text() + '/**/controller:\n  ros__parameters:\n    type: passive\n'
+                    '/**/actuator:\n  ros__parameters:\n    type: ideal\n')
+    index = AmentIndex.from_environment(runner_env())
+    plan = load_launch_file(
+        LAUNCH_FILE, {'scenario': str(scen), 'one_process': 'true', 'controller': 'skyhook',
+                      'namespace': '/front_left', 'loop_mode': 'real_time'},
+        environment=runner_env(), index=index,
+    )
+    (loop,) = [n for n in plan.nodes if not n.is_recorder]
+    params_dir = tmp_path / 'params'
+    params_dir.mkdir()
+    command = build_command(loop, sys.executable, params_dir, '01_loop')  # the ROS arguments only
+    probe = subprocess.run(
+        [sys.executable, '-c', OVERRIDES_PROBE, *command[1:]], capture_output=True, text=True, timeout=60,
+        env=runner_env(),
+    )
+    assert probe.returncode == 0, probe.stderr
+    got = json.loads(probe.stdout.splitlines()[-1])
+    assert set(got) == {f'/front_left/{n}' for n in LOOP_NODES}  # no __node remap: own names
+    assert all(v['loop_mode'] == 'real_time' and v['time_step_s'] == 0.001 for v in got.values())
+    assert got['/front_left/controller']['type'] == 'skyhook'  # the launch argument wins ...
+    assert got['/front_left/actuator']['type'] == 'ideal'  # ... for the controller only
+    assert got['/front_left/quarter_car_plant']['min_state_subscribers'] == 4  # over the scenario's 1
+    assert not any('min_state_subscribers' in got[f'/front_left/{n}'] for n in ('road_generator', 'controller', 'actuator'))
+
+
+def test_one_process_lock_step_run_exits_0_and_records_every_step(tmp_path: Path) -> None:
+    """Recorder plus one suspension_loop process; needs the suspension_loop executable."""
+    bag = tmp_path / 'bag'
+    result = launch([f'scenario:={scenario(tmp_path, LOCK_STEP_200)}', 'one_process:=true', f'bag:={bag}'], tmp_path)
+    assert result.returncode == 0, report(result)
+    for label in ('bag_recorder', 'suspension_loop'):
+        assert f'{label} finished cleanly' in result.stderr, report(result)
+    assert '[suspension_loop]' in result.stdout, report(result)
+    assert bag_counts(bag) == {f'/{t}': 200 for t in LOOP_TOPICS}
