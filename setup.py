@@ -38,6 +38,7 @@ setup(
             'controller = suspension_ros.nodes.controller:main',
             'bag_recorder = suspension_ros.nodes.bag_recorder:main',
             'bag_player = suspension_ros.nodes.bag_player:main',
+            'suspension_loop = suspension_ros.nodes.suspension_loop:main',
         ],
     },
 )

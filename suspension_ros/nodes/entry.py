@@ -1,38 +1,62 @@
-"""The ``main`` of every node: init, spin until done or signalled, clean shutdown, exit code."""
+"""The ``main`` of every node process: init, spin until done or signalled, clean shutdown, exit code.
+
+:func:`run_node` runs one node (the node executables); :func:`run_nodes` runs several in one
+process on one executor (``suspension_loop``), each node leaving the executor and being destroyed
+as soon as it is done, as its own process would exit.
+
+Executor: :class:`~suspension_ros.nodes.executor.LeanExecutor` (one persistent wait set, callbacks
+called directly; about half the CPU per message of rclpy's executor here, see
+``docs/executor.md``). The environment variable ``SUSPENSION_EXECUTOR`` chooses another:
+
+- ``SUSPENSION_EXECUTOR=lean`` (or unset, or empty): the lean executor;
+- ``SUSPENSION_EXECUTOR=rclpy``: rclpy's ``SingleThreadedExecutor``, for comparison and as a
+  fallback should the lean one misbehave with some rclpy release.
+
+Any other value is a configuration error (exit code 2).
+
+After set-up (every node created) the process calls ``gc.freeze()``: the objects that exist then
+(modules, parameters, models) live for the whole run, and leaving them out of the collector's
+full collections keeps those short (``docs/executor.md`` has the measurement).
+"""
 
 from __future__ import annotations
 
+import gc
 import os
 import signal
 import sys
 import threading
 import time
+from collections.abc import Callable, Sequence
 from types import FrameType
-from typing import Callable
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from suspension_ros.core.errors import SuspensionError
+from suspension_ros.nodes.executor import LeanExecutor
 
 #: Exit codes: 0 done or stopped by a signal, 2 bad parameters, 3 peers never matched / failure.
 EXIT_BAD_PARAMETER = 2
 EXIT_FAILURE = 3
 
-#: Longest a stopping node keeps taking what has already arrived (the recorder's backlog), s.
+#: Longest a stopping process keeps taking what has already arrived (the recorder's backlog), s.
 DRAIN_LIMIT_S = 5.0
 #: Longest the clean-up after the run may take before the process exits without it, s.
 SHUTDOWN_LIMIT_S = 10.0
+#: The environment variable that chooses the executor, and its values.
+EXECUTOR_ENV = 'SUSPENSION_EXECUTOR'
+EXECUTORS = ('lean', 'rclpy')
 
 
 class _StopRequest:
     """SIGINT / SIGTERM set a flag; the spin loop sees it within one spin_once timeout.
 
     rclpy's own handlers shut the context down at once, which drops what a busy node has
-    received but not yet processed (a recorder's backlog) and races with the executor's wait
-    (ros2/rclpy#398); with a flag the node stops between callbacks and can drain first.
+    received but not yet processed (a recorder's backlog) and races with the executor's wait;
+    with a flag the nodes stop between callbacks and can drain first.
     """
 
     def __init__(self) -> None:
@@ -44,73 +68,170 @@ class _StopRequest:
         self.signal = signum
 
 
-def _drain(node: Node, executor: SingleThreadedExecutor) -> None:
+def make_executor() -> Executor:
+    """The executor ``SUSPENSION_EXECUTOR`` names (default: the lean one).
+
+    Raises
+    ------
+    SuspensionError
+        An unknown value.
+    """
+    choice = os.environ.get(EXECUTOR_ENV, '').strip().lower() or 'lean'
+    if choice == 'lean':
+        return LeanExecutor()
+    if choice == 'rclpy':
+        return SingleThreadedExecutor()
+    raise SuspensionError(f'{EXECUTOR_ENV}={os.environ[EXECUTOR_ENV]!r}: use one of {", ".join(EXECUTORS)}')
+
+
+def _done(node: Node) -> bool:
+    return bool(getattr(node, 'done', False))
+
+
+def _exit_code(node: Node) -> int:
+    return int(getattr(node, 'exit_code', 0))
+
+
+def _drain(nodes: Sequence[Node], executor: Executor) -> None:
     """Run the callbacks of what already arrived, until nothing new was written for 0.2 s.
 
-    Measured on the monotonic clock: the node's own clock may be sim time, frozen after the run.
+    Only nodes that report ``drain_progress()`` (the recorder: messages written) count; without
+    one there is nothing to drain. Measured on the monotonic clock: a node's own clock may be sim
+    time, frozen after the run.
     """
-    progress = getattr(node, 'drain_progress', None)
-    if progress is None:
+    progress = [p for p in (getattr(n, 'drain_progress', None) for n in nodes) if p is not None]
+    if not progress:
         return
+
+    def written() -> int:
+        return sum(p() for p in progress)
+
     start = last_change = time.monotonic()
-    count = progress()
+    count = written()
     while rclpy.ok() and time.monotonic() - start < DRAIN_LIMIT_S and time.monotonic() - last_change < 0.2:
         executor.spin_once(timeout_sec=0.02)
-        if progress() != count:
-            count = progress()
+        if written() != count:
+            count = written()
             last_change = time.monotonic()
 
 
-def _abandon_shutdown(node: Node | None) -> None:
-    code = int(getattr(node, 'exit_code', 0)) if node is not None else 0
-    print(f'clean-up did not finish within {SHUTDOWN_LIMIT_S:g} s (DDS shutdown hang); exiting', file=sys.stderr, flush=True)
-    os._exit(code)
+class _ShutdownWatchdog:
+    """Ends the process if the clean-up inside the ``with`` block hangs.
+
+    Fast DDS can block for ever while a participant or node is destroyed (seen a few times in a
+    hundred runs: rmw_destroy_node waits on the discovery thread, signals do not help). The node's
+    work is done by then (the recorder closes its bag before rmw is touched), so after
+    :data:`SHUTDOWN_LIMIT_S` a timer thread exits with ``exit_code()``; if the hang holds the GIL,
+    SIGALRM's default action ends the process a few seconds later.
+    """
+
+    def __init__(self, exit_code: Callable[[], int]) -> None:
+        self._exit_code = exit_code
+        self._timer: threading.Timer | None = None
+
+    def _abandon(self) -> None:
+        print(
+            f'clean-up did not finish within {SHUTDOWN_LIMIT_S:g} s (DDS shutdown hang); exiting',
+            file=sys.stderr, flush=True,
+        )
+        os._exit(self._exit_code())
+
+    def __enter__(self) -> '_ShutdownWatchdog':
+        self._timer = threading.Timer(SHUTDOWN_LIMIT_S, self._abandon)
+        self._timer.daemon = True
+        self._timer.start()
+        signal.signal(signal.SIGALRM, signal.SIG_DFL)
+        signal.alarm(int(SHUTDOWN_LIMIT_S) + 5)
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        if self._timer is not None:
+            self._timer.cancel()
+        signal.alarm(0)
 
 
-def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
-    """Create the node, spin it until it is done or signalled, and return the exit code.
+def _retire(node: Node, executor: Executor | None) -> None:
+    """Out of the executor first, then destroy (where nodes that hold files close them).
 
-    On SIGINT/SIGTERM a node that reports ``drain_progress()`` (the recorder: messages written)
-    first processes what it has already received; ``finally`` destroys the node, which is where
-    nodes that hold files close them.
+    Destroying a node the executor still holds can spin for ever in destroy_when_not_in_use.
+    """
+    if executor is not None:
+        executor.remove_node(node)
+    node.destroy_node()
+
+
+def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = None) -> int:
+    """Create the nodes in order, spin them on one executor until each is done, return the exit code.
+
+    - A node whose ``done`` turns true leaves the executor and is destroyed at once (its
+      endpoints disappear from the graph, as when its own process exits), while the others go on.
+    - On SIGINT/SIGTERM the nodes that report ``drain_progress()`` (the recorder) first process
+      what has already arrived; then every node is destroyed, the last created first.
+    - Exit code: the largest ``exit_code`` of the nodes (0 when none has one),
+      :data:`EXIT_BAD_PARAMETER` when a node rejects its parameters (a
+      :class:`~suspension_ros.core.errors.SuspensionError`, printed as one line).
+
+    Parameters
+    ----------
+    makers
+        Callables that each create one node (node classes), in creation order.
+    args
+        Command line for ``rclpy.init`` (None: ``sys.argv``); its ROS arguments apply to every node.
     """
     rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     stop = _StopRequest()
-    node: Node | None = None
-    executor: SingleThreadedExecutor | None = None
+    live: list[Node] = []
+    finished_codes: list[int] = []
+    executor: Executor | None = None
+
+    def worst() -> int:
+        return max(finished_codes + [_exit_code(n) for n in live], default=0)
+
     try:
-        node = make_node()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        while rclpy.ok() and stop.signal is None and not getattr(node, 'done', False):
+        executor = make_executor()
+        for make in makers:
+            node = make()
+            live.append(node)
+            executor.add_node(node)
+        # Everything allocated so far lives for the whole run: keep it out of the collector.
+        gc.collect()
+        gc.freeze()
+        while live and rclpy.ok() and stop.signal is None:
             executor.spin_once(timeout_sec=0.1)
+            finished = [n for n in live if _done(n)]
+            if not finished:
+                continue
+            if len(finished) == len(live):
+                break  # the last ones are destroyed below, under the watchdog
+            for node in finished:
+                live.remove(node)
+                finished_codes.append(_exit_code(node))
+                _retire(node, executor)
         if stop.signal is not None:
-            _drain(node, executor)
-        return int(getattr(node, 'exit_code', 0))
+            _drain(live, executor)
+        return worst()
     except SuspensionError as exc:
         print(f'{exc}', file=sys.stderr)
         return EXIT_BAD_PARAMETER
     except (KeyboardInterrupt, ExternalShutdownException):
-        return int(getattr(node, 'exit_code', 0)) if node is not None else 0
+        return worst()
     finally:
-        # Fast DDS can block for ever while a participant is destroyed (seen a few times in a
-        # hundred runs: rmw_destroy_node waits on the discovery thread, signals do not help).
-        # The node's work is done by now (the recorder closes its bag before rmw is touched), so a
-        # watchdog ends the process if clean-up hangs.
-        watchdog = threading.Timer(SHUTDOWN_LIMIT_S, _abandon_shutdown, args=(node,))
-        watchdog.daemon = True
-        watchdog.start()
-        # And if the hang holds the GIL, the kernel ends the process (SIGALRM's default action).
-        signal.signal(signal.SIGALRM, signal.SIG_DFL)
-        signal.alarm(int(SHUTDOWN_LIMIT_S) + 5)
-        # Out of the executor first: destroying a node the executor still holds can spin for ever
-        # in destroy_when_not_in_use (seen once in ~44 graph runs).
-        if executor is not None:
-            if node is not None:
-                executor.remove_node(node)
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-        watchdog.cancel()
-        signal.alarm(0)
+        with _ShutdownWatchdog(worst):
+            for node in reversed(live):
+                try:
+                    _retire(node, executor)
+                except Exception as exc:  # one node's failed clean-up must not skip the others'
+                    print(f'{node.get_name()}: clean-up failed: {exc!r}', file=sys.stderr, flush=True)
+            if executor is not None:
+                executor.shutdown()
+            rclpy.try_shutdown()
+
+
+def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+    """Create one node, spin it until it is done or signalled, and return its exit code.
+
+    :func:`run_nodes` with one node: on SIGINT/SIGTERM a node that reports ``drain_progress()``
+    first processes what it has already received; destroying the node is where nodes that hold
+    files close them.
+    """
+    return run_nodes([make_node], args)

@@ -1,0 +1,114 @@
+"""``suspension_loop``: the loop's nodes in one process, on one executor, like a component container.
+
+::
+
+    suspension_loop [--with-recorder] [--nodes a,b,c] --ros-args --params-file config/quarter_car_bump.yaml \\
+        -r __ns:=/front_left -p loop_mode:=real_time
+
+Each node is its own rclpy ``Node`` with its own name, parameters and topics, exactly as in its
+own process: every node gets the process's ROS arguments (a params file is keyed by node name,
+``-p name:=value`` reaches every node that declares ``name``, a remap for one node is written
+``-r controller:foo:=bar``), so the command above behaves like the node processes started with the
+same arguments. What one process saves is the per-process overhead (interpreter, imports, DDS
+participant) and the inter-process hops of each message.
+
+- Default nodes: road_generator, controller, actuator, quarter_car_plant; ``--with-recorder``
+  adds bag_recorder; ``--nodes`` chooses any subset (the others can run in their own processes).
+- Creation order: the recorder first (it must hear step 0), the plant last (it starts the loop
+  once its peers are matched).
+- ``min_state_subscribers``: when the plant is one of the nodes, it defaults to the number of the
+  other nodes of this process (they all subscribe plant/state), so that the plant never starts
+  before its in-process peers are matched. A value given in the ROS arguments (``-p`` or a params
+  file) wins; with peers in other processes, give the total.
+- Each node leaves the executor once it is done; the process exits when every node is done (or on
+  SIGINT/SIGTERM, after the recorder drained what it had received) with the largest exit code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+from rclpy.node import Node
+from rclpy.utilities import remove_ros_args
+
+from suspension_ros.nodes.actuator import ActuatorNode
+from suspension_ros.nodes.bag_recorder import BagRecorderNode
+from suspension_ros.nodes.controller import ControllerNode
+from suspension_ros.nodes.entry import EXIT_BAD_PARAMETER, run_nodes
+from suspension_ros.nodes.quarter_car_plant import QuarterCarPlantNode
+from suspension_ros.nodes.road_generator import RoadGeneratorNode
+
+#: Node name -> class, in creation order: recorder first, plant last.
+NODE_CLASSES: dict[str, Callable[[], Node]] = {
+    'bag_recorder': BagRecorderNode,
+    'road_generator': RoadGeneratorNode,
+    'controller': ControllerNode,
+    'actuator': ActuatorNode,
+    'quarter_car_plant': QuarterCarPlantNode,
+}
+DEFAULT_NODES = ('road_generator', 'controller', 'actuator', 'quarter_car_plant')
+PLANT = 'quarter_car_plant'
+
+
+def _node_list(text: str) -> list[str]:
+    names = [n.strip() for n in text.split(',') if n.strip()]
+    unknown = [n for n in names if n not in NODE_CLASSES]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(
+            f'{", ".join(unknown) or "(none)"}: not a loop node; choose from {", ".join(NODE_CLASSES)}'
+        )
+    return names
+
+
+def parse_options(argv: Sequence[str]) -> argparse.Namespace:
+    """The options before ``--ros-args`` (``argv[0]`` is the program name; ROS arguments are skipped)."""
+    parser = argparse.ArgumentParser(
+        prog='suspension_loop',
+        description='Run the loop nodes in one process (one executor). ROS arguments follow --ros-args '
+        'and apply to every node, as to separate node processes.',
+    )
+    parser.add_argument(
+        '--nodes', type=_node_list, default=None,
+        help=f'comma-separated nodes to run (default: {",".join(DEFAULT_NODES)}); any of {", ".join(NODE_CLASSES)}',
+    )
+    parser.add_argument('--with-recorder', action='store_true', help='also run bag_recorder (bag_path: its parameter)')
+    return parser.parse_args(remove_ros_args(list(argv))[1:])
+
+
+def selected_nodes(options: argparse.Namespace) -> list[str]:
+    """The chosen nodes in creation order."""
+    chosen = set(options.nodes or DEFAULT_NODES)
+    if options.with_recorder:
+        chosen.add('bag_recorder')
+    return [name for name in NODE_CLASSES if name in chosen]
+
+
+def ros_argv(argv: Sequence[str], nodes: Sequence[str]) -> list[str]:
+    """``argv`` with this process's default ``min_state_subscribers`` in front of the user's ROS arguments.
+
+    rcl applies parameter overrides in the order given, so anything in the user's ``--ros-args``
+    (a ``-p`` or a params file) comes later and wins. Only the plant declares the parameter; the
+    other nodes ignore the override.
+    """
+    argv = list(argv)
+    if PLANT not in nodes:
+        return argv
+    peers = len(nodes) - 1
+    return argv[:1] + ['--ros-args', '-p', f'min_state_subscribers:={peers}', '--'] + argv[1:]
+
+
+def main(args: list[str] | None = None) -> int:
+    """Console script ``suspension_loop``; ``args`` as ``sys.argv`` (program name first)."""
+    argv = list(sys.argv if args is None else args)
+    try:
+        options = parse_options(argv)
+    except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+        return int(exc.code) if isinstance(exc.code, int) else EXIT_BAD_PARAMETER
+    nodes = selected_nodes(options)
+    return run_nodes([NODE_CLASSES[name] for name in nodes], ros_argv(argv, nodes))
+
+
+if __name__ == '__main__':
+    sys.exit(main())
