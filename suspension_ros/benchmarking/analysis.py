@@ -19,8 +19,10 @@ from suspension_ros import contract
 from suspension_ros.benchmarking.processes import ChildResult, MachineSamples
 from suspension_ros.benchmarking.stats import (
     NS_PER_S, achieved_rate_hz, cdr_stamp_ns, cpu_percent, cpu_seconds_between, first_answer_latency_ns,
-    first_answers, in_window, machine_busy_cores, stage_latencies_ns, parse_ros_log_line, period_stats, sequence_loss, sequence_rate_hz, summary_ms,
+    finished_counts, first_answers, in_window, loss_by_topic, machine_busy_cores, stage_latencies_ns, parse_ros_log_line,
+    period_stats, sequence_loss, sequence_rate_hz, summary_ms,
 )
+from suspension_ros.benchmarking.timing import loop_timing_stats
 
 #: Topic -> the node that publishes it.
 PUBLISHER = {
@@ -78,17 +80,46 @@ def read_monitor_streams(path: Path) -> dict[str, Stream]:
     return out
 
 
+#: Names of the child process that holds the plant: its own process, or the one-process loop.
+PLANT_PROCESSES = ('quarter_car_plant', 'suspension_loop', 'reference_plant', 'reference')
+
+
+def plant_child(children: list[ChildResult]) -> ChildResult:
+    """The process that holds the plant (its log has the plant's lines)."""
+    for name in PLANT_PROCESSES:
+        for c in children:
+            if c.name == name:
+                return c
+    raise ValueError(f'no plant process among {[c.name for c in children]}')
+
+
+def published_counts(children: list[ChildResult]) -> dict[str, int]:
+    """Messages each loop node published, from its ``finished: K steps`` log line (all processes' logs)."""
+    out: dict[str, int] = {}
+    for c in children:
+        try:
+            out.update(finished_counts(c.log_path.read_text(errors='replace').splitlines()))
+        except OSError:
+            continue
+    return out
+
+
 def plant_loop_times(log_path: Path) -> tuple[int | None, int | None]:
-    """System-clock times of the plant's 'peers matched; starting' and 'run complete' log lines."""
+    """System-clock times of the plant's 'peers matched; starting' and 'run complete' log lines.
+
+    Without a 'run complete' line, the plant's 'finished: K steps' line ends the loop.
+    """
     start = end = None
     for line in log_path.read_text(errors='replace').splitlines():
         parsed = parse_ros_log_line(line)
-        if parsed is None or parsed[2] != 'quarter_car_plant':
+        if parsed is None or parsed[2].rsplit('.', 1)[-1] != 'quarter_car_plant':
             continue
         if parsed[3].startswith('peers matched; starting'):
             start = parsed[1]
         elif parsed[3].startswith('run complete'):
             end = parsed[1]
+        elif parsed[3].startswith('finished:') and end is None:
+            end = parsed[1]  # a plant that logs only its finishing line
     return start, end
 
 
@@ -114,7 +145,7 @@ def plant_rate_to_exit(children: list[ChildResult], steps: int) -> dict[str, Any
 
     A slight underestimate: the span includes the plant's shutdown (destroy, rclpy shutdown).
     """
-    plant = next(c for c in children if c.name == 'quarter_car_plant')
+    plant = plant_child(children)
     start, _ = plant_loop_times(plant.log_path)
     if start is None or plant.end_ns <= start or plant.signalled or plant.returncode != 0:
         return {}
@@ -141,7 +172,7 @@ def analyze_real_time_unobserved(
 
 def analyze_real_time(
     streams: dict[str, Stream], observer: str, steps: int, children: list[ChildResult],
-    machine: MachineSamples | None = None,
+    machine: MachineSamples | None = None, published: dict[str, int] | None = None,
 ) -> dict[str, Any]:
     """Rate, jitter, loss and latency of a real-time run as one observer saw it, plus CPU per process.
 
@@ -149,9 +180,12 @@ def analyze_real_time(
     ----------
     streams : per topic, from :func:`read_bag_streams` (``observer='recorder'``) or
         :func:`read_monitor_streams` (``observer='monitor'``).
-    steps : N, the messages every publisher sends (each real-time node publishes once per tick and
-        stops after N ticks).
+    steps : N, the plant's ticks: what a node is taken to have published when ``published`` has no
+        count for it.
+    published : messages per node, from their ``finished: K steps`` lines (:func:`published_counts`):
+        message-driven nodes publish one answer per input they took, at most N.
     """
+    published = published or {}
     if PLANT not in streams or streams[PLANT].stamp.size < 2:
         raise ValueError(f'{observer}: fewer than 2 messages on {PLANT}; the loop did not run')
     plant_stamps = streams[PLANT].stamp
@@ -162,7 +196,8 @@ def analyze_real_time(
     for topic, node in PUBLISHER.items():
         s = streams.get(topic)
         if s is None or s.arrival.size == 0:
-            topics[topic] = {'node': node, 'published': steps, 'received': 0}
+            topics[topic] = {'node': node, 'published': published.get(node, steps), 'published_from_log': node in published,
+                             'received': 0, 'lost': published.get(node, steps)}
             continue
         if monitor:
             times, basis = s.source, 'DDS source timestamp (publisher write)'
@@ -174,20 +209,21 @@ def analyze_real_time(
         t = times[m]
         if t.size:
             spans[node] = (int(t.min()), int(t.max())) if node not in spans else spans[node]
+        sent = published.get(node, steps)
         entry: dict[str, Any] = {
-            'node': node, 'published': steps, 'received': int(s.arrival.size),
+            'node': node, 'published': sent, 'published_from_log': node in published, 'received': int(s.arrival.size),
             'timing_basis': basis, 'in_window': int(t.size), 'period': _stats_dict(t),
         }
         if monitor:
-            loss = sequence_loss(s.seq, steps)
+            loss = sequence_loss(s.seq, sent)
             entry['loss'] = loss.as_dict()
             entry['lost'] = loss.lost_in_run
             entry['loss_method'] = 'DDS publication sequence numbers: gaps + missing at the end (exact)'
             entry['rate_hz'] = sequence_rate_hz(s.seq[m], t)
         else:
-            entry['lost'] = steps - int(s.arrival.size)
+            entry['lost'] = sent - int(s.arrival.size)
             entry['loss_method'] = (
-                'published N - recorded: exact count missing from the bag, whatever the cause (sent before '
+                'published (the node\'s finished count, else N) - recorded: exact count missing from the bag, whatever the cause (sent before '
                 'the recorder matched, lost in transit, dropped at exit); the monitor run splits them'
             )
             entry['rate_hz'] = achieved_rate_hz(t)
@@ -278,9 +314,9 @@ def analyze_lock_step(
     children: list[ChildResult], steps: int, bag: dict[str, Stream] | None, machine: MachineSamples | None = None
 ) -> dict[str, Any]:
     """Steps per second of a lock-step run, CPU per process over the loop, and the recorder's counts."""
-    plant = next(c for c in children if c.name == 'quarter_car_plant')
+    plant = plant_child(children)
     start, end = plant_loop_times(plant.log_path)
-    basis = "plant log lines 'peers matched; starting' to 'run complete' (rcutils console time)"
+    basis = "plant log lines 'peers matched; starting' to 'run complete' / 'finished' (rcutils console time)"
     if start is None or end is None:
         start, end, basis = plant.start_ns, plant.end_ns, 'plant process start to exit (log lines missing)'
     loop_s = (end - start) / NS_PER_S
@@ -293,10 +329,48 @@ def analyze_lock_step(
         'cpu': cpu_table(children, {c.name: (start, end) for c in children}),
         'machine': machine_load(children, machine, start, end),
     }
-    for name, entry in out['cpu'].items():
-        child = next(c for c in children if c.name == name)
-        used = cpu_seconds_between(child.sample_times_ns, child.sample_cpu_s, start, end)
-        entry['cpu_ms_per_step'] = 1e3 * used / steps
+    _add_cpu_per_step(out['cpu'], children, start, end, steps)
     if bag is not None:
         out['recorded'] = {topic: int(s.arrival.size) for topic, s in sorted(bag.items())}
+        out['loss'] = loss_by_topic(out['recorded'], published_counts(children), PUBLISHER)
     return out
+
+
+def analyze_timing(
+    record: dict[str, np.ndarray], children: list[ChildResult], machine: MachineSamples | None = None
+) -> dict[str, Any]:
+    """A real-time plant's timing record (:func:`~suspension_ros.benchmarking.timing.loop_timing_stats`)
+    plus CPU % of every process and the machine's load over the plant's loop (first to last state stamp).
+    """
+    out = loop_timing_stats(record)
+    w0, w1 = out['window_ns']
+    if w1 > w0:
+        out['cpu'] = cpu_table(children, {c.name: (w0, min(w1, c.end_ns)) for c in children})
+        out['machine'] = machine_load(children, machine, w0, w1)
+    return out
+
+
+def analyze_reference_lock_step(
+    record: dict[str, Any], children: list[ChildResult], machine: MachineSamples | None = None
+) -> dict[str, Any]:
+    """Steps/s of a reference lock-step chain from its plant's record, CPU per process over the loop."""
+    steps = int(record['steps'])
+    start, end = int(record['loop_start_ns']), int(record['loop_end_ns'])
+    if end <= start:
+        raise ValueError('reference lock-step plant recorded no complete loop')
+    loop_s = (end - start) / NS_PER_S
+    out: dict[str, Any] = {
+        'steps': steps, 'loop_wall_s': loop_s, 'steps_per_s': steps / loop_s,
+        'timing_basis': "reference plant's system clock, start gate to last step complete",
+        'cpu': cpu_table(children, {c.name: (start, min(end, c.end_ns)) for c in children}),
+        'machine': machine_load(children, machine, start, end),
+    }
+    _add_cpu_per_step(out['cpu'], children, start, end, steps)
+    return out
+
+
+def _add_cpu_per_step(table: dict[str, Any], children: list[ChildResult], start: int, end: int, steps: int) -> None:
+    """Lock-step: each process's CPU ms per step over the loop window, into its :func:`cpu_table` entry."""
+    for c in children:
+        used = cpu_seconds_between(c.sample_times_ns, c.sample_cpu_s, start, end)
+        table[c.name]['cpu_ms_per_step'] = 1e3 * used / steps

@@ -5,11 +5,15 @@ from __future__ import annotations
 import math
 from typing import Any, Sequence
 
+from suspension_ros.benchmarking.compare import (
+    LATE, LOCK_STEP_METRICS, RATE, REAL_TIME_METRICS, STEPS, comparison_rows, evaluate_targets, headline,
+    reference_headline, target_line,
+)
 from suspension_ros.benchmarking.stats import ratio
 
 #: Cores used by processes outside the run above which a run is flagged as disturbed.
 NOISY_OTHER_CORES = 0.2
-NODE_ORDER = ('quarter_car_plant', 'road_generator', 'controller', 'actuator', 'bag_recorder', 'monitor')
+NODE_ORDER = ('quarter_car_plant', 'road_generator', 'controller', 'actuator', 'bag_recorder', 'monitor', 'suspension_loop')
 
 
 def _f(value: Any, digits: int = 2) -> str:
@@ -45,7 +49,8 @@ def real_time_table(result: dict[str, Any], markdown: bool) -> str:
         ])
     for name in NODE_ORDER:
         if name in result['cpu'] and name not in {t['node'] for t in result['topics'].values()}:
-            rows.append([name, '(subscribes to all 5)', '', '', '', '', '', '', '', _f(result['cpu'][name]['percent'], 0)])
+            role = '(all loop nodes, one process)' if name == 'suspension_loop' else '(subscribes to all 5)'
+            rows.append([name, role, '', '', '', '', '', '', '', _f(result['cpu'][name]['percent'], 0)])
     return format_table(header, rows, markdown)
 
 
@@ -156,10 +161,88 @@ def comparisons(results: dict[str, dict[str, Any]]) -> list[str]:
     return lines
 
 
+def _ours(results: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+    return {k: v for k, v in results.items() if v.get('kind') != 'reference'}
+
+
+def _reference_means(results: dict[str, dict[str, Any]]) -> dict[str, tuple[dict[str, float], list[dict[str, float]]]]:
+    return {k: reference_headline(v) for k, v in results.items() if v.get('kind') == 'reference'}
+
+
+def comparison_table(
+    result: dict[str, Any], reference: tuple[dict[str, float], list[dict[str, float]]] | None,
+    lean: tuple[dict[str, float], list[dict[str, float]]] | None, markdown: bool,
+) -> str:
+    """Per headline number: ours / reference first, then ours, the reference (mean) and each reference run."""
+    ours = headline(result)
+    ref, runs = reference if reference is not None else ({}, [])
+    header = ['metric', 'ours / ref', 'ours', 'reference', 'ref runs']
+    if lean is not None:
+        header += ['ours / lean ref', 'lean ref']
+    rows = []
+    for metric, value, r, q in comparison_rows(ours, ref):
+        digits = 0 if metric in (STEPS,) else (1 if metric == RATE else 2)
+        each = ' / '.join(_f(run.get(metric, math.nan), digits) for run in runs) or '-'
+        row = [metric, _f(q, 3), _f(value, digits), _f(r, digits), each]
+        if lean is not None:
+            lr = lean[0].get(metric, math.nan)
+            row += [_f(ratio(value, lr), 3), _f(lr, digits)]
+        rows.append(row)
+    return format_table(header, rows, markdown)
+
+
+def reference_summary(results: dict[str, dict[str, Any]], markdown: bool) -> str:
+    """The references' own numbers: mean and each run (before / after our runs)."""
+    refs = _reference_means(results)
+    if not refs:
+        return ''
+    rows = []
+    for label, (mean, runs) in refs.items():
+        metrics = LOCK_STEP_METRICS if results[label]['mode'] == 'lock_step' else REAL_TIME_METRICS
+        for m in metrics:
+            if m in mean and not math.isnan(mean[m]):
+                rows.append([label, m, _f(mean[m], 2), ' / '.join(_f(r.get(m, math.nan), 2) for r in runs)])
+    return format_table(['reference', 'metric', 'mean', 'each run (before / after)'], rows, markdown)
+
+
+def targets_section(results: dict[str, dict[str, Any]], markdown: bool) -> list[str]:
+    """One line per target: met / missed / not measured, with the margin."""
+    refs = _reference_means(results)
+
+    def reference_of(label: str) -> dict[str, float] | None:
+        name = results.get(label, {}).get('reference')
+        return refs[name][0] if name in refs else None
+
+    return [('- ' if markdown else '') + target_line(t) for t in evaluate_targets(_ours(results), reference_of)]
+
+
+def ratio_sections(results: dict[str, dict[str, Any]], markdown: bool) -> list[str]:
+    """Targets, then one comparison table per configuration of ours, then the references' own numbers."""
+    h = '### ' if markdown else '== '
+    refs = _reference_means(results)
+    out: list[str] = []
+    targets = targets_section(results, markdown)
+    if targets:
+        out += [f'{h}targets', ''] + targets + ['']
+    for label, r in _ours(results).items():
+        ref_label, lean_label = r.get('reference'), r.get('lean_reference')
+        ref = refs.get(ref_label) if ref_label else None
+        lean = refs.get(lean_label) if lean_label else None
+        title = f'{h}{label}: ours vs {ref_label if ref is not None else "no reference"}'
+        out += [title, '', comparison_table(r, ref, lean, markdown), '']
+        if r.get('timing_note'):
+            out += [f"({r['timing_note']}: its figures are '-')", '']
+    summary = reference_summary(results, markdown)
+    if summary:
+        out += [f'{h}references (bare rclpy chains, same invocation)', '', summary, '']
+    return out
+
+
 def format_report(results: dict[str, dict[str, Any]], header: str, markdown: bool) -> str:
-    """The whole report: one section per configuration, then the comparisons."""
+    """The whole report: targets and ratios to the references first, then the details per configuration."""
     h = '### ' if markdown else '== '
     out = [header, '']
+    out += ratio_sections(results, markdown)
     ls = {k.split(', ', 1)[1]: v for k, v in results.items() if k.startswith('lock_step')}
     for label, r in results.items():
         if not label.startswith('real_time'):
@@ -217,6 +300,15 @@ def key_metrics(results: dict[str, dict[str, Any]]) -> dict[str, float]:
         if 'steps_per_s' in r:
             out[f'{label}: steps/s'] = get(r, 'steps_per_s')
             out[f'{label}: other load, cores'] = get(r, 'machine', 'other_cores')
+    refs = _reference_means(results)
+    for label, r in _ours(results).items():
+        ref = refs.get(r.get('reference') or '')
+        if ref is None:
+            continue
+        ours = headline(r)
+        for metric in (RATE, LATE, STEPS):
+            if metric in ours:
+                out[f'{label}: {metric} / reference'] = ratio(ours[metric], ref[0].get(metric, math.nan))
     a, b = out.get('lock_step, 5 processes: steps/s'), out.get('lock_step, 4 processes: steps/s')
     if a is not None and b is not None:
         out['lock_step steps/s ratio, 5 / 4 processes'] = ratio(a, b)

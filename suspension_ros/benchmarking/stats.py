@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 import struct
 from dataclasses import asdict, dataclass
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -290,3 +290,39 @@ def ratio(a: float, b: float) -> float:
     if b == 0 or a != a or b != b:
         return float('nan')
     return a / b
+
+
+_FINISHED = re.compile(r'finished: (?P<k>\d+) steps')
+
+
+def finished_counts(lines: Sequence[str]) -> dict[str, int]:
+    """Messages published per node, from the ``finished: K steps`` lines the loop nodes log at their end.
+
+    Keyed by the last component of the logger name (``front_left.controller`` -> ``controller``),
+    so one process holding several nodes gives one entry per node; a node that logged it twice
+    keeps the last.
+    """
+    out: dict[str, int] = {}
+    for line in lines:
+        parsed = parse_ros_log_line(line)
+        if parsed is None:
+            continue
+        m = _FINISHED.search(parsed[3])
+        if m is not None:
+            out[parsed[2].rsplit('.', 1)[-1]] = int(m['k'])
+    return out
+
+
+def loss_by_topic(
+    recorded: dict[str, int], published_by_node: dict[str, int], publisher: dict[str, str]
+) -> dict[str, dict[str, Any]]:
+    """Per topic: published (its node's ``finished`` count), recorded, lost = published - recorded.
+
+    ``lost`` is None when the publishing node logged no count.
+    """
+    out: dict[str, dict[str, Any]] = {}
+    for topic, node in publisher.items():
+        pub = published_by_node.get(node)
+        rec = int(recorded.get(topic, 0))
+        out[topic] = {'node': node, 'published': pub, 'recorded': rec, 'lost': None if pub is None else pub - rec}
+    return out

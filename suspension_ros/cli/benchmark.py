@@ -1,18 +1,28 @@
-"""``suspension-benchmark``: run the node graph for a set time and report rate, jitter, latency, loss, CPU.
+"""``suspension-benchmark``: the node graph beside a bare rclpy reference chain, in one invocation.
 
-Configurations, one after another in the same invocation (the machine is shared and noisy, so
-compare within one invocation, as ratios):
+Everything of ours is printed as a ratio to the reference measured in the same invocation, beside
+its absolute value: the machine is shared and its speed changes from one minute to the next, so an
+absolute rate means little and a ratio to a chain of rclpy + Fast DDS alone, run minutes apart, much
+more.
 
-- ``real_time, 4 processes``: road, plant, controller, actuator and no observer; only the plant's
-  rate (N / its start log line -> its exit) and CPU are measured;
-- ``real_time, 5 processes``: road, plant, controller, actuator, recorder, each on its 1 kHz
-  timer; the recorder's bag is the observer (no process added to the graph);
-- ``real_time, 5 processes + monitor``: the same plus a monitor process that records, per
-  message, the DDS publication sequence number and DDS timestamps (exact loss, reception
-  independent of an executor's delay); it costs CPU, and the ratios to the run without it say how
-  much it disturbs (skip it with ``--no-monitor``);
-- ``lock_step, 5 processes`` and ``lock_step, 4 processes``: the deterministic chain with and
-  without the recorder, steps per second side by side.
+Per loop mode, in this order: the references (before), our configurations, the references again
+(after); a reference's figure is the mean of its two runs, both runs are kept.
+
+- references (:mod:`suspension_ros.benchmarking.reference`): the bare chain in 4 processes and in
+  one process, with rclpy's SingleThreadedExecutor, and again with the package's lean executor
+  when ``suspension_ros.nodes.executor`` provides one;
+- ``real_time, 4 processes``: road, plant, controller, actuator, no observer;
+- ``real_time, 5 processes``: the same with ``bag_recorder`` (its bag gives the loss count);
+- ``real_time, 5 processes + monitor``: plus a monitor process (DDS sequence numbers and
+  timestamps; skip it with ``--no-monitor``);
+- ``real_time, 1 process`` and ``real_time, 1 process + recorder``: ``suspension_loop``, the four
+  loop nodes (and the recorder) in one process;
+- ``lock_step, 5 processes``, ``lock_step, 4 processes``, ``lock_step, 1 process``,
+  ``lock_step, 1 process + recorder``: the deterministic chain, steps per second.
+
+In real time the plant writes its timing record (``timing_record_path``): rate, periods, latency
+from a state to the tick that applies its answer, stale steps (:mod:`suspension_ros.benchmarking.timing`).
+Then the targets are printed, each met or missed with its margin.
 
 Every child runs with ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and ``ROS_DOMAIN_ID`` (the one
 in the environment, else a random one in 1-100 per configuration). See docs/benchmark.md for what
@@ -30,21 +40,32 @@ import random
 import shutil
 import sys
 import tempfile
+import subprocess
 import time
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from suspension_ros.benchmarking.analysis import (
-    analyze_lock_step, analyze_real_time, analyze_real_time_unobserved, plant_loop_times, read_bag_streams,
-    read_monitor_streams, recorder_vs_monitor,
+    analyze_lock_step, analyze_real_time, analyze_real_time_unobserved, analyze_reference_lock_step, analyze_timing,
+    plant_child, plant_loop_times, published_counts, read_bag_streams, read_monitor_streams, recorder_vs_monitor,
 )
 from suspension_ros.benchmarking.processes import ChildResult, ChildSpec, MachineSamples, run_children
 from suspension_ros.benchmarking.report import format_report, spread_table
+from suspension_ros.benchmarking.timing import load_timing_record
 
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[2] / 'config' / 'quarter_car_bump.yaml'
 MODES = ('real_time', 'lock_step')
 NODES = ('road_generator', 'controller', 'actuator', 'quarter_car_plant')
+#: The loop nodes that subscribe plant/state besides any observer (the plant's start gate counts them).
+STATE_SUBSCRIBERS = ('road_generator', 'controller', 'actuator')
+#: The one-process option: the four loop nodes (and the recorder) in one executable.
+LOOP_EXECUTABLE = 'suspension_loop'
+REFERENCE_MODULE = 'suspension_ros.benchmarking.reference'
+REFERENCE_ORDERS = ('bracket', 'before', 'none')
 #: rcutils' default console format, set explicitly: the plant's log lines give the lock-step timing.
 LOG_FORMAT = '[{severity}] [{time}] [{name}]: {message}'
 EXIT_FAILURE = 1
@@ -69,17 +90,98 @@ def _env(domain_id: int) -> dict[str, str]:
     return env
 
 
+@dataclass(frozen=True)
+class Config:
+    """One configuration of a run.
+
+    ``kind``: ``graph`` (one process per node), ``loop`` (``suspension_loop``, one process) or
+    ``reference`` (the bare chain; ``processes`` 4 or 1, ``executor`` rclpy or lean).
+    """
+
+    label: str
+    mode: str
+    kind: str
+    recorder: bool = False
+    monitor: bool = False
+    processes: int = 4
+    executor: str = 'rclpy'
+
+    @property
+    def reference(self) -> str | None:
+        """Label of the reference this configuration is compared with (None for a reference)."""
+        if self.kind == 'reference':
+            return None
+        return reference_label(self.mode, 1 if self.kind == 'loop' else 4, 'rclpy')
+
+    @property
+    def lean_reference(self) -> str | None:
+        if self.kind == 'reference':
+            return None
+        return reference_label(self.mode, 1 if self.kind == 'loop' else 4, 'lean')
+
+
+def reference_label(mode: str, processes: int, executor: str) -> str:
+    """``reference real_time, 4 processes`` (``, lean executor`` with the package's executor)."""
+    text = f'reference {mode}, {processes} process{"es" if processes > 1 else ""}'
+    return text + (', lean executor' if executor == 'lean' else '')
+
+
+def our_configs(mode: str, monitor: bool) -> list[Config]:
+    """Our configurations of one loop mode, in run order."""
+    if mode == 'real_time':
+        configs = [
+            Config('real_time, 4 processes', mode, 'graph'),
+            Config('real_time, 5 processes', mode, 'graph', recorder=True),
+        ]
+        if monitor:
+            configs.append(Config('real_time, 5 processes + monitor', mode, 'graph', recorder=True, monitor=True))
+        return configs + [
+            Config('real_time, 1 process', mode, 'loop'),
+            Config('real_time, 1 process + recorder', mode, 'loop', recorder=True),
+        ]
+    return [
+        Config('lock_step, 5 processes', mode, 'graph', recorder=True),
+        Config('lock_step, 4 processes', mode, 'graph'),
+        Config('lock_step, 1 process', mode, 'loop'),
+        Config('lock_step, 1 process + recorder', mode, 'loop', recorder=True),
+    ]
+
+
+def reference_configs(mode: str, lean: bool) -> list[Config]:
+    """The references of one loop mode: 4 processes and one process, each executor available."""
+    return [
+        Config(reference_label(mode, n, ex), mode, 'reference', processes=n, executor=ex)
+        for ex in (('rclpy', 'lean') if lean else ('rclpy',)) for n in (4, 1)
+    ]
+
+
+def run_plan(modes: list[str], monitor: bool, lean: bool, order: str) -> list[tuple[Config, str]]:
+    """(configuration, ``before``/``after``/``''``) in run order: per mode the references, ours, the references again."""
+    plan: list[tuple[Config, str]] = []
+    for mode in modes:
+        refs = reference_configs(mode, lean) if order != 'none' else []
+        plan += [(c, 'before') for c in refs]
+        plan += [(c, '') for c in our_configs(mode, monitor)]
+        if order == 'bracket':
+            plan += [(c, 'after') for c in refs]
+    return plan
+
+
+def _common_args(scenario: Path, mode: str, duration_s: float) -> list[str]:
+    # Lock-step runs on the plant's step stamps; no node needs simulated time (no use_sim_time).
+    return ['--ros-args', '--params-file', str(scenario), '-p', f'loop_mode:={mode}', '-p', f'duration_s:={duration_s}']
+
+
 def graph_specs(
-    scenario: Path, mode: str, duration_s: float, recorder_bag: Path | None, monitor_out: Path | None
+    scenario: Path, mode: str, duration_s: float, recorder_bag: Path | None, monitor_out: Path | None,
+    timing_out: Path | None = None,
 ) -> list[ChildSpec]:
-    """Command lines of one configuration: the observer(s) first, the plant (which gates the start) last."""
-    common = ['--ros-args', '--params-file', str(scenario), '-p', f'loop_mode:={mode}', '-p', f'duration_s:={duration_s}']
-    if mode == 'lock_step':
-        common += ['-p', 'use_sim_time:=true']
+    """Command lines of one multi-process configuration: the observer(s) first, the plant (which gates the start) last."""
+    common = _common_args(scenario, mode, duration_s)
     specs = []
     # Every other process subscribes plant/state (road, controller, actuator, and the observers);
     # the plant starts once it has matched all of them.
-    subscribers = sum(1 for n in NODES if n != 'quarter_car_plant')
+    subscribers = len(STATE_SUBSCRIBERS)
     if monitor_out is not None:
         specs.append(ChildSpec('monitor', (sys.executable, '-m', 'suspension_ros.benchmarking.monitor', '--out', str(monitor_out))))
         subscribers += 1
@@ -87,9 +189,51 @@ def graph_specs(
         specs.append(ChildSpec('bag_recorder', (_executable('bag_recorder'), *common, '-p', f'bag_path:={recorder_bag}')))
         subscribers += 1
     for node in NODES:
-        extra = ['-p', f'min_state_subscribers:={subscribers}'] if node == 'quarter_car_plant' else []
+        extra = []
+        if node == 'quarter_car_plant':
+            extra = ['-p', f'min_state_subscribers:={subscribers}']
+            if timing_out is not None:
+                extra += ['-p', f'timing_record_path:={timing_out}']
         specs.append(ChildSpec(node, (_executable(node), *common, *extra)))
     return specs
+
+
+def loop_specs(
+    scenario: Path, mode: str, duration_s: float, recorder_bag: Path | None, timing_out: Path | None = None
+) -> list[ChildSpec]:
+    """The one-process option: ``suspension_loop [--with-recorder] --ros-args ...``, plant parameters by node name."""
+    argv = [_executable(LOOP_EXECUTABLE)]
+    subscribers = len(STATE_SUBSCRIBERS)
+    if recorder_bag is not None:
+        argv.append('--with-recorder')
+        subscribers += 1
+    argv += [*_common_args(scenario, mode, duration_s), '-p', f'quarter_car_plant:min_state_subscribers:={subscribers}']
+    if recorder_bag is not None:
+        argv += ['-p', f'bag_recorder:bag_path:={recorder_bag}']
+    if timing_out is not None:
+        argv += ['-p', f'quarter_car_plant:timing_record_path:={timing_out}']
+    return [ChildSpec(LOOP_EXECUTABLE, tuple(argv))]
+
+
+def reference_specs(mode: str, steps: int, processes: int, executor: str, out: Path) -> list[ChildSpec]:
+    """The bare chain: the responders first, the plant (which gates the start) last; or all four in one process."""
+    base = (sys.executable, '-m', REFERENCE_MODULE, '--shape', mode, '--steps', str(steps), '--executor', executor)
+    if processes == 1:
+        return [ChildSpec('reference', (*base, '--role', 'all', '--out', str(out)))]
+    specs = [ChildSpec(f'reference_{r}', (*base, '--role', r)) for r in ('road', 'controller', 'actuator')]
+    return specs + [ChildSpec('reference_plant', (*base, '--role', 'plant', '--out', str(out)))]
+
+
+def probe_lean_executor() -> tuple[bool, str]:
+    """Whether the package's lean executor exists (asked in a child: this process never imports rclpy)."""
+    try:
+        done = subprocess.run(
+            (sys.executable, '-m', REFERENCE_MODULE, '--probe-executor'), capture_output=True, text=True, timeout=60,
+        )
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        return False, f'probe failed: {exc}'
+    text = done.stdout.strip() or done.stderr.strip() or '-'
+    return done.returncode == 0, text.splitlines()[-1]
 
 
 def _planned_steps(log_path: Path) -> int | None:
@@ -101,48 +245,110 @@ def _planned_steps(log_path: Path) -> int | None:
     return None
 
 
-def run_configuration(
-    label: str, mode: str, recorder: bool, monitor: bool, args: argparse.Namespace, run_dir: Path
-) -> tuple[dict[str, Any], list[str]]:
-    """Run one configuration and analyse it; returns the result and problems seen."""
-    domain = int(os.environ['ROS_DOMAIN_ID']) if os.environ.get('ROS_DOMAIN_ID') else random.SystemRandom().randint(1, 100)
-    d = run_dir / label.replace(', ', '_').replace(' + ', '_').replace(' ', '_')
+def _domain_id() -> int:
+    return int(os.environ['ROS_DOMAIN_ID']) if os.environ.get('ROS_DOMAIN_ID') else random.SystemRandom().randint(1, 100)
+
+
+def _run_dir(run_dir: Path, label: str, when: str) -> Path:
+    name = label.replace(', ', '_').replace(' + ', '_').replace(' ', '_') + (f'_{when}' if when else '')
+    d = run_dir / name
     d.mkdir(parents=True)
-    bag = d / 'bag' if recorder else None
-    mon = d / 'monitor.npz' if monitor else None
-    specs = graph_specs(args.scenario, mode, args.duration, bag, mon)
+    return d
+
+
+def _failures(label: str, children: list[ChildResult], followers: tuple[str, ...]) -> list[str]:
+    return [
+        f'{label}: {c.name} exited with {c.returncode}{" after the benchmark stopped it (it did not exit by itself)" if c.signalled else ""}; see {c.log_path}'
+        for c in children if c.returncode != 0 or (c.signalled and c.name not in followers)
+    ]
+
+
+def run_reference(config: Config, when: str, args: argparse.Namespace, run_dir: Path) -> tuple[dict[str, Any], list[str]]:
+    """Run one reference chain and analyse its plant's record; returns one run's result and problems."""
+    domain = _domain_id()
+    label = f'{config.label} ({when})' if when else config.label
+    d = _run_dir(run_dir, config.label, when)
+    steps = int(round(args.duration / args.time_step))
+    record_path = d / 'reference_timing.npz'
+    specs = reference_specs(config.mode, steps, config.processes, config.executor, record_path)
+    # Real-time responders answer until the plant has gone: they are told to stop once it exited.
+    # Lock-step responders end by themselves after the last step.
+    followers = tuple(sp.name for sp in specs if sp.name != 'reference_plant') if config.mode == 'real_time' else ()
     timeout = args.timeout if args.timeout else 3 * args.duration + 60
     print(f'[benchmark] {label}: ROS_DOMAIN_ID={domain}, {len(specs)} processes, logs in {d}', file=sys.stderr, flush=True)
     machine = MachineSamples()
-    children = run_children(specs, _env(domain), d, timeout, followers=('monitor',), machine=machine,
-                            anchor='quarter_car_plant')
-    problems = [
-        f'{label}: {c.name} exited with {c.returncode}{" after the benchmark stopped it (it did not exit by itself)" if c.signalled else ""}; see {c.log_path}'
-        for c in children if c.returncode != 0 or (c.signalled and c.name != 'monitor')
-    ]
-    plant = next(c for c in children if c.name == 'quarter_car_plant')
+    children = run_children(specs, _env(domain), d, timeout, followers=followers, machine=machine, anchor=specs[-1].name)
+    problems = _failures(label, children, followers)
+    result: dict[str, Any] = {'when': when, 'domain_id': domain, 'processes': _process_summary(children),
+                              'published': published_counts(children)}
+    try:
+        with np.load(record_path) as data:
+            record = {k: data[k] for k in data.files}
+        if config.mode == 'lock_step':
+            result.update(analyze_reference_lock_step(record, children, machine))
+        else:
+            result['timing'] = analyze_timing(record, children, machine)
+    except (OSError, ValueError, KeyError) as exc:
+        problems.append(f'{label}: analysis failed: {exc}')
+        result['error'] = str(exc)
+    return result, problems
+
+
+def run_configuration(config: Config, args: argparse.Namespace, run_dir: Path) -> tuple[dict[str, Any], list[str]]:
+    """Run one of our configurations and analyse it; returns the result and problems seen."""
+    label, mode, recorder, monitor = config.label, config.mode, config.recorder, config.monitor
+    domain = _domain_id()
+    d = _run_dir(run_dir, label, '')
+    bag = d / 'bag' if recorder else None
+    mon = d / 'monitor.npz' if monitor else None
+    timing_path = d / 'plant_timing.npz' if mode == 'real_time' else None
+    try:
+        if config.kind == 'loop':
+            specs = loop_specs(args.scenario, mode, args.duration, bag, timing_path)
+        else:
+            specs = graph_specs(args.scenario, mode, args.duration, bag, mon, timing_path)
+    except FileNotFoundError as exc:
+        return {'mode': mode, 'kind': config.kind, 'error': str(exc)}, [f'{label}: not run: {exc}']
+    timeout = args.timeout if args.timeout else 3 * args.duration + 60
+    print(f'[benchmark] {label}: ROS_DOMAIN_ID={domain}, {len(specs)} processes, logs in {d}', file=sys.stderr, flush=True)
+    machine = MachineSamples()
+    anchor = LOOP_EXECUTABLE if config.kind == 'loop' else 'quarter_car_plant'
+    children = run_children(specs, _env(domain), d, timeout, followers=('monitor',), machine=machine, anchor=anchor)
+    problems = _failures(label, children, ('monitor',))
+    base: dict[str, Any] = {
+        'mode': mode, 'kind': config.kind, 'reference': config.reference, 'lean_reference': config.lean_reference,
+        'domain_id': domain, 'processes': _process_summary(children),
+    }
+    plant = plant_child(children)
     steps = _planned_steps(plant.log_path)
     expected = int(round(args.duration / args.time_step))
     if steps is None:
         problems.append(f'{label}: the plant never started its loop; see {plant.log_path}')
-        return {'error': 'plant did not start', 'processes': _process_summary(children)}, problems
+        return {**base, 'error': 'plant did not start'}, problems
     if steps != expected:
         problems.append(f'{label}: the plant ran {steps} steps, expected {expected} (duration_s override not applied?)')
-    result: dict[str, Any] = {'mode': mode, 'domain_id': domain, 'processes': _process_summary(children)}
+    result = dict(base)
+    published = published_counts(children)
+    result['published'] = published
     try:
         if mode == 'lock_step':
             result.update(analyze_lock_step(children, steps, read_bag_streams(bag) if bag else None, machine))
             _, end = plant_loop_times(plant.log_path)
             if end is None:
-                problems.append(f"{label}: no 'run complete' line from the plant; timing from its process lifetime")
-        elif bag is None and mon is None:
-            result['unobserved'] = analyze_real_time_unobserved(children, steps, machine)
+                problems.append(f"{label}: no 'run complete' or 'finished' line from the plant; timing from its process lifetime")
         else:
+            record = load_timing_record(timing_path)
+            if record is None:
+                result['timing_note'] = f'no timing record from the plant ({timing_path} absent or incomplete)'
+            else:
+                result['timing'] = analyze_timing(record, children, machine)
+            if bag is None and mon is None:
+                result['unobserved'] = analyze_real_time_unobserved(children, steps, machine)
             if bag is not None:
-                result['recorder'] = analyze_real_time(read_bag_streams(bag), 'recorder', steps, children, machine)
+                result['recorder'] = analyze_real_time(read_bag_streams(bag), 'recorder', steps, children, machine, published)
             if mon is not None:
                 mon_streams = read_monitor_streams(mon)
-                result['monitor'] = analyze_real_time(mon_streams, 'monitor', steps, children, machine)
+                result['monitor'] = analyze_real_time(mon_streams, 'monitor', steps, children, machine, published)
                 if bag is not None:
                     result['recorder_vs_monitor'] = recorder_vs_monitor(read_bag_streams(bag), mon_streams)
     except (OSError, ValueError, KeyError) as exc:
@@ -195,6 +401,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--repeat', type=int, default=1, metavar='K',
                    help='run the whole set of configurations K times, interleaved, and report the spread (default 1)')
     p.add_argument('--no-monitor', action='store_true', help='skip the real-time run with the monitor process')
+    p.add_argument('--reference', choices=REFERENCE_ORDERS, default='bracket',
+                   help='bracket: the bare rclpy references before and after our runs of each mode (default); '
+                        'before: only before; none: no reference (no ratios)')
     p.add_argument('--out', type=Path,
                    help='keep bags, monitor records, logs and results.json under DIR (default: a temporary folder)')
     p.add_argument('--timeout', type=float, default=0.0, metavar='S', help='stop a run after S s (default 3 x duration + 60)')
@@ -273,14 +482,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f'suspension-benchmark: scenario {args.scenario} not found', file=sys.stderr)
         return EXIT_USAGE
     args.scenario = args.scenario.resolve()
-    configs = []
-    if 'real_time' in modes:
-        configs.append(('real_time, 4 processes', 'real_time', False, False))
-        configs.append(('real_time, 5 processes', 'real_time', True, False))
-        if not args.no_monitor:
-            configs.append(('real_time, 5 processes + monitor', 'real_time', True, True))
-    if 'lock_step' in modes:
-        configs += [('lock_step, 5 processes', 'lock_step', True, False), ('lock_step, 4 processes', 'lock_step', False, False)]
+    lean, lean_text = probe_lean_executor() if args.reference != 'none' else (False, 'not probed (--reference none)')
+    print(f'[benchmark] lean executor: {lean_text}', file=sys.stderr, flush=True)
+    plan = run_plan(modes, not args.no_monitor, lean, args.reference)
 
     tmp = None
     if args.out is None:
@@ -293,14 +497,24 @@ def main(argv: list[str] | None = None) -> int:
             n += 1
             run_dir = args.out / f'{time.strftime("benchmark-%Y%m%d-%H%M%S")}-{n}'
     info = machine_info()
+    info['lean_executor'] = lean_text if lean else f'none ({lean_text})'
+    info['reference_order'] = args.reference
     repetitions: list[dict[str, Any]] = []
     problems: list[str] = []
     try:
         for rep in range(args.repeat):
             results: dict[str, Any] = {}
             rep_dir = run_dir / f'rep{rep + 1}' if args.repeat > 1 else run_dir
-            for label, mode, recorder, monitor in configs:
-                results[label], p = run_configuration(label, mode, recorder, monitor, args, rep_dir)
+            for config, when in plan:
+                if config.kind == 'reference':
+                    run, p = run_reference(config, when, args, rep_dir)
+                    entry = results.setdefault(config.label, {
+                        'kind': 'reference', 'mode': config.mode, 'processes_in_chain': config.processes,
+                        'executor': config.executor, 'runs': [],
+                    })
+                    entry['runs'].append(run)
+                else:
+                    results[config.label], p = run_configuration(config, args, rep_dir)
                 problems += p
             repetitions.append(results)
     except KeyboardInterrupt:

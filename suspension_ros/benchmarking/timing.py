@@ -1,0 +1,127 @@
+"""The real-time plant's own timing record: rate, jitter, latency to the applied force, stale steps.
+
+The package's plant (parameter ``timing_record_path``) and the reference plant
+(:mod:`suspension_ros.benchmarking.reference`) write the same ``.npz`` at the end of a real-time
+run, int64 arrays in ns:
+
+- ``tick_steady_ns``: steady clock (CLOCK_MONOTONIC) at each tick;
+- ``state_stamp_ns``: stamp of the state published at that tick (system clock);
+- ``applied_stamp_ns``: stamp carried by the actuator force integrated at that tick, -1 while no
+  force has arrived (a force carries the stamp of the plant state it answers);
+- ``force_arrival_ns``, ``force_stamp_ns``: for every force message the plant received, the
+  system-clock time in its callback and the stamp it carries.
+
+Everything here is a pure function of those arrays (no ROS, no clocks), unit-tested on synthetic
+records.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from suspension_ros.benchmarking.stats import NS_PER_S, achieved_rate_hz, first_answer_latency_ns, period_stats, summary_ms
+
+#: The arrays of a timing record.
+TIMING_ARRAYS = ('tick_steady_ns', 'state_stamp_ns', 'applied_stamp_ns', 'force_arrival_ns', 'force_stamp_ns')
+#: ``applied_stamp_ns`` of a tick that had no force yet.
+NO_FORCE = -1
+
+
+def load_timing_record(path: Path | None) -> dict[str, np.ndarray] | None:
+    """The arrays of a timing record, or None when the file is absent or lacks an array."""
+    if path is None or not Path(path).is_file():
+        return None
+    try:
+        with np.load(path) as data:
+            if any(k not in data for k in TIMING_ARRAYS):
+                return None
+            return {k: np.asarray(data[k], dtype=np.int64) for k in TIMING_ARRAYS}
+    except (OSError, ValueError):
+        return None
+
+
+def applied_latency_ns(state_stamp_ns: np.ndarray, applied_stamp_ns: np.ndarray) -> np.ndarray:
+    """State stamp -> the tick that first integrated the force answering it, ns, per answered state.
+
+    For each distinct applied stamp S (ticks without a force excluded), the first tick i with
+    ``applied_stamp_ns[i] == S`` gives ``state_stamp_ns[i] - S``: the time from publishing the state
+    to the tick whose integration used its answer (that tick's own stamp). In stamp order.
+    """
+    s = np.asarray(state_stamp_ns, dtype=np.int64)
+    a = np.asarray(applied_stamp_ns, dtype=np.int64)
+    ticks = np.nonzero(a != NO_FORCE)[0]
+    if ticks.size == 0:
+        return np.zeros(0, dtype=np.int64)
+    stamps, first = np.unique(a[ticks], return_index=True)  # first occurrence = first tick applying it
+    return s[ticks[first]] - stamps
+
+
+def stale_force_steps(state_stamp_ns: np.ndarray, applied_stamp_ns: np.ndarray) -> tuple[int, int]:
+    """(steps with a force older than one period, steps with no force yet).
+
+    Tick i (i >= 1) ran on an old force when the force it integrated answers a state older than the
+    previous tick's (``applied_stamp_ns[i] < state_stamp_ns[i - 1]``): a fresh loop applies at tick
+    i the answer to the state of tick i - 1. Tick 0 cannot have a fresh force and is not counted.
+    """
+    s = np.asarray(state_stamp_ns, dtype=np.int64)
+    a = np.asarray(applied_stamp_ns, dtype=np.int64)
+    if s.size < 2:
+        return 0, int(np.sum(a == NO_FORCE))
+    cur, prev = a[1:], s[:-1]
+    stale = int(np.sum((cur != NO_FORCE) & (cur < prev)))
+    return stale, int(np.sum(a == NO_FORCE))
+
+
+def unanswered_states(state_stamp_ns: np.ndarray, answer_stamp_ns: np.ndarray) -> int:
+    """States whose stamp no answer carries (superseded, or lost on the way)."""
+    s = np.asarray(state_stamp_ns, dtype=np.int64)
+    return int(np.sum(~np.isin(s, np.asarray(answer_stamp_ns, dtype=np.int64))))
+
+
+def loop_timing_stats(record: Mapping[str, np.ndarray]) -> dict[str, Any]:
+    """The plant's loop as its timing record shows it.
+
+    Returns
+    -------
+    dict
+        ``ticks``; ``rate_hz`` = (n - 1) / (last tick - first tick) on the steady clock; ``period``
+        (:func:`~suspension_ros.benchmarking.stats.period_stats` of the tick times, ms, and the
+        fraction > 2 ms); ``applied_latency`` (:func:`applied_latency_ns`, ms summary);
+        ``arrival_latency`` (first arrival of each state's answer at the plant - its stamp, ms
+        summary); ``stale_steps`` and ``no_force_steps`` (:func:`stale_force_steps`);
+        ``unanswered`` (states no received force answers), ``never_applied`` (states whose answer
+        no tick integrated); ``repeats`` (forces with an already received stamp); ``window_ns``,
+        the first and last state stamp (system clock), for CPU windows.
+    """
+    ticks = np.asarray(record['tick_steady_ns'], dtype=np.int64)
+    state = np.asarray(record['state_stamp_ns'], dtype=np.int64)
+    applied = np.asarray(record['applied_stamp_ns'], dtype=np.int64)
+    arrival = np.asarray(record['force_arrival_ns'], dtype=np.int64)
+    fstamp = np.asarray(record['force_stamp_ns'], dtype=np.int64)
+    if not (ticks.size == state.size == applied.size):
+        raise ValueError(
+            f'timing record: tick, state and applied arrays differ in length ({ticks.size}, {state.size}, {applied.size})'
+        )
+    if arrival.size != fstamp.size:
+        raise ValueError(f'timing record: {arrival.size} force arrivals but {fstamp.size} force stamps')
+    arrival_lat, repeats = first_answer_latency_ns(arrival, fstamp, state)
+    stale, no_force = stale_force_steps(state, applied)
+    window = (int(state.min()), int(state.max())) if state.size else (0, 0)
+    return {
+        'ticks': int(ticks.size),
+        'rate_hz': achieved_rate_hz(ticks),
+        'span_s': float(ticks.max() - ticks.min()) / NS_PER_S if ticks.size else float('nan'),
+        'period': period_stats(ticks).as_dict(),
+        'applied_latency': summary_ms(applied_latency_ns(state, applied)).as_dict(),
+        'arrival_latency': summary_ms(arrival_lat).as_dict(),
+        'stale_steps': stale,
+        'no_force_steps': no_force,
+        'forces_received': int(fstamp.size),
+        'repeats': repeats,
+        'unanswered': unanswered_states(state, fstamp),
+        'never_applied': unanswered_states(state, applied[applied != NO_FORCE]),
+        'window_ns': window,
+    }
