@@ -41,10 +41,18 @@ class ActuatorNode(ResponderStage):
             chamber: self.create_publisher(FluidPressure, pressure_topic(chamber).name, self.qos)
             for chamber in self.model.chambers
         }
-        self.add_input('state', PLANT_STATE, JointState, lambda m: plant_state_from_fields(messages.fields_of(m))[0],
-                       PlantState(0.0, 0.0, 0.0, 0.0))
-        self.add_input('command', CONTROLLER_COMMAND, JointState, lambda m: command_from_fields(messages.fields_of(m)),
-                       0.0)
+        read_state, read_command = messages.JointStateReader(), messages.JointStateReader()
+
+        def state(data: bytes) -> tuple[int, PlantState]:
+            stamp, fields = read_state(data)
+            return stamp, plant_state_from_fields(fields)[0]
+
+        def command(data: bytes) -> tuple[int, float]:
+            stamp, fields = read_command(data)
+            return stamp, command_from_fields(fields)
+
+        self.add_input('state', PLANT_STATE, JointState, state, PlantState(0.0, 0.0, 0.0, 0.0))
+        self.add_input('command', CONTROLLER_COMMAND, JointState, command, 0.0)
 
     def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
         out = self.model.step(h_s, inputs['command'], inputs['state'])

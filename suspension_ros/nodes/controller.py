@@ -36,12 +36,23 @@ class ControllerNode(ResponderStage):
         gravity_m_s2 = self.groups[BodyImuParams].gravity_m_s2
         self.pub = self.create_publisher(JointState, CONTROLLER_COMMAND.name, self.qos)
         # The plant state last: in real time it triggers the command, and the others are then held.
-        self.add_input('road', ROAD_PROFILE, JointState, lambda m: road_from_fields(messages.fields_of(m)),
-                       RoadSample(0.0, 0.0))
-        self.add_input('accel', BODY_IMU, Imu,
-                       lambda m: body_acceleration_from_imu_z(m.linear_acceleration.z, gravity_m_s2), 0.0)
-        self.add_input('state', PLANT_STATE, JointState, lambda m: plant_state_from_fields(messages.fields_of(m))[0],
-                       PlantState(0.0, 0.0, 0.0, 0.0))
+        read_road, read_state = messages.JointStateReader(), messages.JointStateReader()
+
+        def road(data: bytes) -> tuple[int, RoadSample]:
+            stamp, fields = read_road(data)
+            return stamp, road_from_fields(fields)
+
+        def accel(data: bytes) -> tuple[int, float]:
+            stamp, z = messages.imu_z(data)
+            return stamp, body_acceleration_from_imu_z(z, gravity_m_s2)
+
+        def state(data: bytes) -> tuple[int, PlantState]:
+            stamp, fields = read_state(data)
+            return stamp, plant_state_from_fields(fields)[0]
+
+        self.add_input('road', ROAD_PROFILE, JointState, road, RoadSample(0.0, 0.0))
+        self.add_input('accel', BODY_IMU, Imu, accel, 0.0)
+        self.add_input('state', PLANT_STATE, JointState, state, PlantState(0.0, 0.0, 0.0, 0.0))
 
     def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
         measured = ControllerInput(t_s, inputs['state'], inputs['road'], inputs['accel'])

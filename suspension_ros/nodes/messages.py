@@ -1,14 +1,21 @@
-"""rclpy message <-> contract conversion: the only place the nodes touch message fields."""
+"""Message <-> contract conversion: the only place the nodes touch message contents.
+
+The loop publishes serialized CDR built by :mod:`suspension_ros.cdr` and subscribes raw, so
+neither side builds a Python message object per sample (measured here: 30-40 µs per message with
+rclpy's conversion, 1-3 µs this way). A message that is not plain CDR (another middleware's
+encapsulation) is read with rclpy's deserialiser instead.
+"""
 
 from __future__ import annotations
 
 from builtin_interfaces.msg import Time
-from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import FluidPressure, Imu, JointState
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import Imu, JointState
 
+from suspension_ros import cdr
 from suspension_ros.contract import JointStateFields, joint_state_fields
 
-NS_PER_S = 1_000_000_000
+NS_PER_S = cdr.NS_PER_S
 
 
 def time_msg(stamp_ns: int) -> Time:
@@ -17,47 +24,56 @@ def time_msg(stamp_ns: int) -> Time:
 
 
 def stamp_ns_of(msg: JointState | Imu) -> int:
-    """Header stamp of a message in integer nanoseconds."""
+    """Header stamp of a message object in integer nanoseconds."""
     return msg.header.stamp.sec * NS_PER_S + msg.header.stamp.nanosec
 
 
-def joint_state(fields: JointStateFields, stamp_ns: int) -> JointState:
-    msg = JointState()
-    msg.header.stamp = time_msg(stamp_ns)
-    msg.name = list(fields.name)
-    msg.position = list(fields.position)
-    msg.velocity = list(fields.velocity)
-    msg.effort = list(fields.effort)
-    return msg
+def joint_state(fields: JointStateFields, stamp_ns: int) -> bytes:
+    """Serialized JointState of ``fields``, stamped ``stamp_ns``."""
+    return cdr.joint_state_encoder(fields.name).encode(stamp_ns, fields.position, fields.velocity, fields.effort)
 
 
-def fields_of(msg: JointState) -> JointStateFields:
-    return joint_state_fields(msg.name, msg.position, msg.velocity, msg.effort)
+class JointStateReader:
+    """Reads one subscription's serialized JointState into (stamp ns, fields)."""
+
+    def __init__(self) -> None:
+        self._decoder = cdr.JointStateDecoder()
+
+    def __call__(self, data: bytes) -> tuple[int, JointStateFields]:
+        try:
+            stamp, name, position, velocity, effort = self._decoder.decode(data)
+        except cdr.CdrError:
+            msg = deserialize_message(data, JointState)
+            return stamp_ns_of(msg), joint_state_fields(msg.name, msg.position, msg.velocity, msg.effort)
+        if len(position) == len(velocity) == len(effort) == len(name):
+            return stamp, JointStateFields(name, position, velocity, effort)
+        return stamp, joint_state_fields(name, position, velocity, effort)
 
 
-def imu(specific_force_z_m_s2: float, stamp_ns: int, frame_id: str) -> Imu:
-    """Body IMU: only linear_acceleration.z is measured (a quarter car has no other motion).
+def imu_z(data: bytes) -> tuple[int, float]:
+    """(stamp ns, linear_acceleration.z m/s^2) of a serialized Imu."""
+    try:
+        stamp, accel = cdr.decode_imu_linear_acceleration(data)
+    except cdr.CdrError:
+        msg = deserialize_message(data, Imu)
+        return stamp_ns_of(msg), msg.linear_acceleration.z
+    return stamp, accel[2]
+
+
+def imu(specific_force_z_m_s2: float, stamp_ns: int, frame_id: str) -> bytes:
+    """Serialized body IMU: only linear_acceleration.z is measured (a quarter car has no other motion).
 
     Per the sensor_msgs/Imu rules: orientation and angular velocity are not provided (element 0
     of their covariance is -1); the acceleration covariance is unknown (all zeros).
     """
-    msg = Imu()
-    msg.header.stamp = time_msg(stamp_ns)
-    msg.header.frame_id = frame_id
-    msg.orientation_covariance[0] = -1.0
-    msg.angular_velocity_covariance[0] = -1.0
-    msg.linear_acceleration.z = specific_force_z_m_s2
-    return msg
+    return cdr.encode_imu(stamp_ns, frame_id, (0.0, 0.0, specific_force_z_m_s2))
 
 
-def clock(stamp_ns: int) -> Clock:
-    return Clock(clock=time_msg(stamp_ns))
+def clock(stamp_ns: int) -> bytes:
+    """Serialized rosgraph_msgs/Clock."""
+    return cdr.encode_clock(stamp_ns)
 
 
-def fluid_pressure(pressure_pa: float, stamp_ns: int, chamber: str) -> FluidPressure:
-    """Absolute chamber pressure; variance unknown (0), frame_id names the chamber."""
-    msg = FluidPressure()
-    msg.header.stamp = time_msg(stamp_ns)
-    msg.header.frame_id = chamber
-    msg.fluid_pressure = pressure_pa
-    return msg
+def fluid_pressure(pressure_pa: float, stamp_ns: int, chamber: str) -> bytes:
+    """Serialized absolute chamber pressure; variance unknown (0), frame_id names the chamber."""
+    return cdr.encode_fluid_pressure(stamp_ns, chamber, pressure_pa)

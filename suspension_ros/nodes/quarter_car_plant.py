@@ -48,10 +48,18 @@ class QuarterCarPlantNode(ClockOwnerStage):
         self.pub_imu = self.create_publisher(Imu, BODY_IMU.name, self.qos)
         self.pub_state = self.create_publisher(JointState, PLANT_STATE.name, self.qos)
         self.pub_clock = self.create_publisher(Clock, CLOCK.name, self.qos) if self.lock_step else None
-        self.sub_road = self.add_input('road', ROAD_PROFILE, JointState,
-                                       lambda m: road_from_fields(messages.fields_of(m)), RoadSample(0.0, 0.0))
-        self.sub_actuator = self.add_input('force', ACTUATOR_STATE, JointState,
-                                           lambda m: actuator_from_fields(messages.fields_of(m)).force_n, 0.0)
+        read_road, read_force = messages.JointStateReader(), messages.JointStateReader()
+
+        def road(data: bytes) -> tuple[int, RoadSample]:
+            stamp, fields = read_road(data)
+            return stamp, road_from_fields(fields)
+
+        def force(data: bytes) -> tuple[int, float]:
+            stamp, fields = read_force(data)
+            return stamp, actuator_from_fields(fields).force_n
+
+        self.sub_road = self.add_input('road', ROAD_PROFILE, JointState, road, RoadSample(0.0, 0.0))
+        self.sub_actuator = self.add_input('force', ACTUATOR_STATE, JointState, force, 0.0)
         self._timing: dict[str, list[int]] | None = None
         if not self.lock_step and self.loop_params.timing_record_path:
             self._timing = {k: [] for k in ('tick_steady_ns', 'state_stamp_ns', 'applied_stamp_ns',

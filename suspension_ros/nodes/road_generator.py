@@ -14,6 +14,7 @@ from typing import Any
 
 from sensor_msgs.msg import JointState
 
+from suspension_ros import cdr
 from suspension_ros.contract import PLANT_STATE, ROAD_PROFILE, road_fields
 from suspension_ros.core.road import RoadParams, make_road
 from suspension_ros.nodes import messages
@@ -29,7 +30,7 @@ class RoadGeneratorNode(ResponderStage):
         self.road = make_road(self.groups[RoadParams])
         self.pub = self.create_publisher(JointState, ROAD_PROFILE.name, self.qos)
         # Only the stamp of the state matters here.
-        self.add_input('state', PLANT_STATE, JointState, lambda msg: None)
+        self.add_input('state', PLANT_STATE, JointState, lambda data: (cdr.decode_stamp(data), None))
 
     def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
         self.pub.publish(messages.joint_state(road_fields(self.road.sample(t_s)), stamp_ns))

@@ -24,7 +24,6 @@ from rclpy.subscription import Subscription
 
 from suspension_ros.contract import Topic
 from suspension_ros.core.scenario import NODE_PARAMS, SharedParams
-from suspension_ros.nodes import messages
 from suspension_ros.nodes.base import LoopNodeBase
 from suspension_ros.nodes.entry import EXIT_FAILURE
 from suspension_ros.nodes.parameters import declare_group
@@ -78,19 +77,19 @@ class LoopStage(LoopNodeBase):
         self.sync: StepSync | None = None
 
     def add_input(
-        self, name: str, topic: Topic, msg_type: type, convert: Callable[[Any], Any], initial: Any = None,
+        self, name: str, topic: Topic, msg_type: type, decode: Callable[[bytes], tuple[int, Any]], initial: Any = None,
     ) -> Subscription:
-        """Subscribe ``topic`` as input ``name``; ``convert(msg)`` gives the value the step uses."""
+        """Subscribe ``topic`` (raw) as input ``name``; ``decode(data)`` gives (stamp ns, the value the step uses)."""
         self._input_names.append(name)
         self.held[name] = HeldInput(initial)
         self.sync = StepSync(tuple(self._input_names))
         on_value = self._on_lock_step_input if self.lock_step else self._on_real_time_input
-        stamp_of = messages.stamp_ns_of
 
-        def callback(msg: Any) -> None:
-            on_value(name, stamp_of(msg), convert(msg))
+        def callback(data: bytes) -> None:
+            stamp, value = decode(data)
+            on_value(name, stamp, value)
 
-        sub = self.create_subscription(msg_type, topic.name, callback, self.input_qos)
+        sub = self.create_subscription(msg_type, topic.name, callback, self.input_qos, raw=True)
         self.input_subs[name] = sub
         return sub
 
