@@ -31,6 +31,7 @@ from collections.abc import Callable, Sequence
 from types import FrameType
 
 import rclpy
+from rclpy.context import Context
 from rclpy.executors import Executor, ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -68,8 +69,8 @@ class _StopRequest:
         self.signal = signum
 
 
-def make_executor() -> Executor:
-    """The executor ``SUSPENSION_EXECUTOR`` names (default: the lean one).
+def make_executor(context: Context | None = None) -> Executor:
+    """The executor ``SUSPENSION_EXECUTOR`` names (default: the lean one), on ``context`` (None: the default).
 
     Raises
     ------
@@ -78,9 +79,9 @@ def make_executor() -> Executor:
     """
     choice = os.environ.get(EXECUTOR_ENV, '').strip().lower() or 'lean'
     if choice == 'lean':
-        return LeanExecutor()
+        return LeanExecutor(context=context)
     if choice == 'rclpy':
-        return SingleThreadedExecutor()
+        return SingleThreadedExecutor(context=context)
     raise SuspensionError(f'{EXECUTOR_ENV}={os.environ[EXECUTOR_ENV]!r}: use one of {", ".join(EXECUTORS)}')
 
 
