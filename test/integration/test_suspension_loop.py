@@ -1,0 +1,98 @@
+"""``suspension_loop``: the loop's nodes in one process behave like the five node processes.
+
+- Lock-step with ``--with-recorder``: the bag equals the offline loop on the same YAML (as the
+  five-process lock-step test checks), every step recorded once, exit code 0.
+- Real time: a bounded run ends by itself with exit code 0 and records the plant state.
+- Argument handling: an unknown ``--nodes`` entry and a bad parameter exit non-zero at once.
+
+Every run is bounded by the process group's timeout; nothing asserts a rate or a duration.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from graph_fixtures import (
+    ProcessGroup,
+    assert_records_match,
+    executable,
+    header_stamp_ns,
+    offline_run,
+    read_raw,
+    short_scenario,
+)
+from suspension_ros.bags import read_run_bag
+from suspension_ros.contract import LOOP_TOPICS
+from suspension_ros.core.closed_loop import step_ns
+from suspension_ros.core.scenario import load_scenario
+
+pytestmark = pytest.mark.integration
+
+TIMEOUT_S = 120.0
+EXIT_BAD_PARAMETER = 2
+
+
+def loop_argv(scenario: Path, *options: str, ros_args: tuple[str, ...] = ()) -> list[str]:
+    return [executable('suspension_loop'), *options, '--ros-args', '--params-file', str(scenario), *ros_args]
+
+
+def run_loop(log_dir: Path, argv: list[str], timeout_s: float = TIMEOUT_S) -> int:
+    """Run one suspension_loop process to its end; returns its exit code (fails on timeout)."""
+    with ProcessGroup(log_dir) as group:
+        group.start('suspension_loop', argv)
+        return group.wait(timeout_s, fail_fast=False)['suspension_loop']
+
+
+@pytest.mark.parametrize('controller', ['passive', 'skyhook'])
+def test_one_process_lock_step_equals_offline_run(controller: str, tmp_path: Path) -> None:
+    changes = {'/**': {'duration_s': 0.5}}
+    if controller == 'skyhook':
+        changes['/**/controller'] = {'type': 'skyhook'}
+    scenario = short_scenario(tmp_path / 'scenario.yaml', changes)
+    bag = tmp_path / 'bag'
+    argv = loop_argv(scenario, '--with-recorder', ros_args=('-p', f'bag_path:={bag}', '-p', 'use_sim_time:=true'))
+
+    assert run_loop(tmp_path / 'logs', argv) == 0
+
+    recorded = read_run_bag(bag)
+    expected = offline_run(scenario)
+    assert recorded.extra['dropped_rows'] == '0'
+    assert_records_match(recorded, expected, rtol=1e-9)
+    for name, values in expected.channels().items():
+        if name != 'body_acceleration_m_s2':  # sent as a + g, read back as (a + g) - g
+            np.testing.assert_array_equal(getattr(recorded, name), values, err_msg=f'channel {name}')
+    if controller == 'skyhook':
+        assert np.max(np.abs(expected.command_n)) > 10.0
+
+    n = load_scenario(scenario).shared.step_count
+    dt_ns = step_ns(load_scenario(scenario).shared.time_step_s)
+    messages = read_raw(bag)
+    assert sorted(messages) == sorted('/' + t.name for t in LOOP_TOPICS)
+    for topic_name, items in messages.items():
+        assert [header_stamp_ns(m) for _, _, m in items] == [k * dt_ns for k in range(n)], topic_name
+
+
+def test_one_process_real_time_run_ends_by_itself(tmp_path: Path) -> None:
+    scenario = short_scenario(tmp_path / 'scenario.yaml', {
+        '/**': {'loop_mode': 'real_time', 'duration_s': 0.5, 'start_timeout_s': 15.0},
+    })
+    bag = tmp_path / 'bag'
+    argv = loop_argv(scenario, '--with-recorder', ros_args=('-p', f'bag_path:={bag}'))
+
+    assert run_loop(tmp_path / 'logs', argv) == 0
+
+    n = load_scenario(scenario).shared.step_count
+    state = [header_stamp_ns(m) for _, _, m in read_raw(bag)['/plant/state']]
+    assert 0 < len(state) <= n
+    assert all(b > a for a, b in zip(state, state[1:])), 'plant/state stamps not strictly increasing'
+
+
+def test_bad_arguments_exit_non_zero(tmp_path: Path) -> None:
+    scenario = short_scenario(tmp_path / 'scenario.yaml')
+    unknown_node = loop_argv(scenario, '--nodes', 'controller,no_such_node')
+    assert run_loop(tmp_path / 'logs_nodes', unknown_node, timeout_s=60.0) == EXIT_BAD_PARAMETER
+    bad_parameter = loop_argv(scenario, ros_args=('-p', 'time_step_s:=-1.0'))
+    assert run_loop(tmp_path / 'logs_param', bad_parameter, timeout_s=60.0) == EXIT_BAD_PARAMETER
