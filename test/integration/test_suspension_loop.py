@@ -96,3 +96,20 @@ def test_bad_arguments_exit_non_zero(tmp_path: Path) -> None:
     assert run_loop(tmp_path / 'logs_nodes', unknown_node, timeout_s=60.0) == EXIT_BAD_PARAMETER
     bad_parameter = loop_argv(scenario, ros_args=('-p', 'time_step_s:=-1.0'))
     assert run_loop(tmp_path / 'logs_param', bad_parameter, timeout_s=60.0) == EXIT_BAD_PARAMETER
+
+
+def test_node_selection_and_the_default_gate() -> None:
+    """In-process checks of the option handling (no node is started)."""
+    from suspension_ros.nodes.suspension_loop import parse_options, ros_argv, selected_nodes
+
+    assert selected_nodes(parse_options(['suspension_loop'])) == [
+        'road_generator', 'controller', 'actuator', 'quarter_car_plant']
+    options = parse_options(['suspension_loop', '--nodes', 'quarter_car_plant,controller', '--with-recorder',
+                             '--ros-args', '-p', 'duration_s:=1.0'])
+    nodes = selected_nodes(options)
+    assert nodes == ['bag_recorder', 'controller', 'quarter_car_plant']  # recorder first, plant last
+    argv = ['suspension_loop', '--ros-args', '-p', 'min_state_subscribers:=5']
+    # This process's default goes in front, so the user's value (later) wins in rcl.
+    assert ros_argv(argv, nodes) == [
+        'suspension_loop', '--ros-args', '-p', 'min_state_subscribers:=2', '--', '--ros-args', '-p', 'min_state_subscribers:=5']
+    assert ros_argv(argv, ['controller']) == argv
