@@ -36,10 +36,13 @@ MAX_CPU = 'busiest node CPU %'
 LOST = 'messages lost'
 STEPS = 'steps/s'
 CPU_PER_STEP = 'CPU ms per step, all processes'
+OTHER_LOAD = 'other processes on the machine, cores'
+#: Context, not a figure of ours: printed beside the others without a ratio.
+NO_RATIO = (OTHER_LOAD,)
 
 REAL_TIME_METRICS = (RATE, PERIOD_P50, PERIOD_P99, PERIOD_MAX, LATE, APPLIED_P50, APPLIED_P99, ARRIVAL_P50, ARRIVAL_P99,
-                     STALE, UNANSWERED, PLANT_CPU, MAX_CPU, LOST)
-LOCK_STEP_METRICS = (STEPS, CPU_PER_STEP, PLANT_CPU, MAX_CPU, LOST)
+                     STALE, UNANSWERED, PLANT_CPU, MAX_CPU, LOST, OTHER_LOAD)
+LOCK_STEP_METRICS = (STEPS, CPU_PER_STEP, PLANT_CPU, MAX_CPU, LOST, OTHER_LOAD)
 NAN = math.nan
 
 
@@ -90,10 +93,19 @@ def _lost(result: dict[str, Any]) -> float:
     return NAN if any(v is None for v in values) else float(sum(values))
 
 
+def _other_load(result: dict[str, Any]) -> float:
+    """Cores kept busy by processes outside the run, over its loop (NaN when not sampled)."""
+    for d in (result.get('timing'), result, result.get('recorder'), result.get('unobserved')):
+        value = _get(d or {}, 'machine', 'other_cores')
+        if not math.isnan(value):
+            return value
+    return NAN
+
+
 def headline(result: dict[str, Any]) -> dict[str, float]:
     """The headline numbers of one run (our configuration or one reference run); NaN = not measured."""
     cpu = _cpu_table(result)
-    out = {PLANT_CPU: _plant_cpu(cpu), MAX_CPU: _max_node_cpu(cpu), LOST: _lost(result)}
+    out = {PLANT_CPU: _plant_cpu(cpu), MAX_CPU: _max_node_cpu(cpu), LOST: _lost(result), OTHER_LOAD: _other_load(result)}
     if result.get('mode') == 'lock_step' or 'steps_per_s' in result:
         per_step = [_get(c, 'cpu_ms_per_step') for n, c in cpu.items() if n not in NOT_NODES]
         out[STEPS] = _get(result, 'steps_per_s')
@@ -129,7 +141,9 @@ def reference_headline(reference: dict[str, Any]) -> tuple[dict[str, float], lis
 
 def comparison_rows(ours: dict[str, float], reference: dict[str, float]) -> list[tuple[str, float, float, float]]:
     """(metric, ours, reference, ours / reference) for every metric of ours."""
-    return [(k, v, reference.get(k, NAN), ratio(v, reference.get(k, NAN))) for k, v in ours.items()]
+    return [
+        (k, v, reference.get(k, NAN), NAN if k in NO_RATIO else ratio(v, reference.get(k, NAN))) for k, v in ours.items()
+    ]
 
 
 @dataclass(frozen=True)

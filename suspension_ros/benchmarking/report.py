@@ -6,7 +6,7 @@ import math
 from typing import Any, Sequence
 
 from suspension_ros.benchmarking.compare import (
-    LATE, LOCK_STEP_METRICS, RATE, REAL_TIME_METRICS, STEPS, comparison_rows, evaluate_targets, headline,
+    LATE, LOCK_STEP_METRICS, NO_RATIO, RATE, REAL_TIME_METRICS, STEPS, comparison_rows, evaluate_targets, headline,
     reference_headline, target_line,
 )
 from suspension_ros.benchmarking.stats import ratio
@@ -186,7 +186,7 @@ def comparison_table(
         row = [metric, _f(q, 3), _f(value, digits), _f(r, digits), each]
         if lean is not None:
             lr = lean[0].get(metric, math.nan)
-            row += [_f(ratio(value, lr), 3), _f(lr, digits)]
+            row += [_f(math.nan if metric in NO_RATIO else ratio(value, lr), 3), _f(lr, digits)]
         rows.append(row)
     return format_table(header, rows, markdown)
 

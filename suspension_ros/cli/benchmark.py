@@ -273,7 +273,8 @@ def run_reference(config: Config, when: str, args: argparse.Namespace, run_dir: 
     specs = reference_specs(config.mode, steps, config.processes, config.executor, record_path)
     # Real-time responders answer until the plant has gone: they are told to stop once it exited.
     # Lock-step responders end by themselves after the last step.
-    followers = tuple(sp.name for sp in specs if sp.name != 'reference_plant') if config.mode == 'real_time' else ()
+    followers = tuple(sp.name for sp in specs if sp.name != 'reference_plant') \
+        if config.mode == 'real_time' and config.processes > 1 else ()
     timeout = args.timeout if args.timeout else 3 * args.duration + 60
     print(f'[benchmark] {label}: ROS_DOMAIN_ID={domain}, {len(specs)} processes, logs in {d}', file=sys.stderr, flush=True)
     machine = MachineSamples()
