@@ -14,14 +14,12 @@ called directly; about half the CPU per message of rclpy's executor here, see
 
 Any other value is a configuration error (exit code 2).
 
-After set-up (every node created) the process calls ``gc.freeze()``: the objects that exist then
-(modules, parameters, models) live for the whole run, and leaving them out of the collector's
-full collections keeps those short (``docs/executor.md`` has the measurement).
+No ``gc.freeze()`` after set-up: measured, it changed nothing (the collector costs a few
+microseconds per 1 kHz step here, see ``docs/executor.md``).
 """
 
 from __future__ import annotations
 
-import gc
 import os
 import signal
 import sys
@@ -194,9 +192,6 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
             node = make()
             live.append(node)
             executor.add_node(node)
-        # Everything allocated so far lives for the whole run: keep it out of the collector.
-        gc.collect()
-        gc.freeze()
         while live and rclpy.ok() and stop.signal is None:
             executor.spin_once(timeout_sec=0.1)
             finished = [n for n in live if _done(n)]

@@ -17,6 +17,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
@@ -188,7 +189,7 @@ def test_parameter_service_answers_an_async_client_in_the_same_executor(
     assert done_callback == [3.5]
 
     # A set request goes through a service callback that changes the server's state.
-    set_future = client.set_parameters([rclpy.parameter.Parameter('gain', value=4.0)])
+    set_future = client.set_parameters([Parameter('gain', value=4.0)])
     spin_until(executor, set_future.done, 'set_parameters response')
     assert set_future.result().results[0].successful
     assert server.get_parameter('gain').value == 4.0
