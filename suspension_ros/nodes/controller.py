@@ -1,7 +1,7 @@
 """``controller``: the control law; publishes ``controller/command`` (demanded force, N).
 
-Subscribes ``plant/state``, ``road/profile`` and ``plant/body_imu`` (gravity removed with
-``gravity_m_s2``). Lock-step: once all three inputs stamped t_k are in, the command for t_k.
+Subscribes ``plant/state`` and, when the law reads them, ``road/profile`` and ``plant/body_imu``
+(gravity removed with ``gravity_m_s2``). Lock-step: once its inputs stamped t_k are in, the command for t_k.
 Real time: on each new plant state (``trigger: message``) or on its own 1 kHz timer
 (``trigger: timer``), the command from the newest inputs, stamped with the stamp of the plant
 state it used.
@@ -18,7 +18,7 @@ from suspension_ros.contract import (
     BODY_IMU, CONTROLLER_COMMAND, PLANT_STATE, ROAD_PROFILE, body_acceleration_from_imu_z,
     command_fields, plant_state_from_fields, road_from_fields,
 )
-from suspension_ros.core.controllers import ControllerInput, ControllerParams, make_controller
+from suspension_ros.core.controllers import ControllerInput, ControllerParams, make_controller, measurements_of
 from suspension_ros.core.quarter_car import PlantState
 from suspension_ros.core.road import RoadSample
 from suspension_ros.core.scenario import BodyImuParams
@@ -50,12 +50,19 @@ class ControllerNode(ResponderStage):
             stamp, fields = read_state(data)
             return stamp, plant_state_from_fields(fields)[0]
 
-        self.add_input('road', ROAD_PROFILE, JointState, road, RoadSample(0.0, 0.0))
-        self.add_input('accel', BODY_IMU, Imu, accel, 0.0)
+        # Only what the law reads: fewer messages per step, and in lock-step no wait for the road.
+        uses = measurements_of(self.law)
+        if 'road' in uses:
+            self.add_input('road', ROAD_PROFILE, JointState, road, RoadSample(0.0, 0.0))
+        if 'body_acceleration' in uses:
+            self.add_input('accel', BODY_IMU, Imu, accel, 0.0)
         self.add_input('state', PLANT_STATE, JointState, state, PlantState(0.0, 0.0, 0.0, 0.0))
+        self._unused = {'road': RoadSample(0.0, 0.0), 'accel': 0.0}
 
     def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
-        measured = ControllerInput(t_s, inputs['state'], inputs['road'], inputs['accel'])
+        measured = ControllerInput(
+            t_s, inputs['state'], inputs.get('road', self._unused['road']), inputs.get('accel', self._unused['accel'])
+        )
         self.pub.publish(messages.joint_state(command_fields(self.law.command(h_s, measured)), stamp_ns))
 
 

@@ -1,6 +1,6 @@
 """Control laws. Each maps the measurements of a step to a demanded actuator force."""
 
-from suspension_ros.core.controllers.base import Controller, ControllerInput
+from suspension_ros.core.controllers.base import MEASUREMENTS, Controller, ControllerInput, measurements_of
 from suspension_ros.core.controllers.groundhook import GroundhookController
 from suspension_ros.core.controllers.hybrid import HybridController
 from suspension_ros.core.controllers.lqr import LqrController, LqrDesign, LqrWeights, QuarterCarModel, design_lqr
@@ -22,6 +22,7 @@ __all__ = [
     'LqrController',
     'LqrDesign',
     'LqrWeights',
+    'MEASUREMENTS',
     'OnOffSkyhookController',
     'PassiveController',
     'PidController',
@@ -29,4 +30,5 @@ __all__ = [
     'SkyhookController',
     'design_lqr',
     'make_controller',
+    'measurements_of',
 ]

@@ -22,7 +22,21 @@ class ControllerInput:
     body_acceleration_m_s2: float
 
 
+#: What a law may read besides the plant state: the road sample and the body acceleration.
+MEASUREMENTS = frozenset({'road', 'body_acceleration'})
+
+
 class Controller(Protocol):
-    """A control law: demanded actuator force (N, positive pushes body and wheel apart)."""
+    """A control law: demanded actuator force (N, positive pushes body and wheel apart).
+
+    A law may say which of :data:`MEASUREMENTS` it reads in an attribute ``measurements``; the
+    controller node then subscribes only to those (fewer messages per step, and in lock-step it
+    does not wait for the road). A law without the attribute gets all of them.
+    """
 
     def command(self, dt_s: float, measured: ControllerInput) -> float: ...
+
+
+def measurements_of(law: Controller) -> frozenset[str]:
+    """The measurements ``law`` reads besides the state (all of them unless it says otherwise)."""
+    return frozenset(getattr(law, 'measurements', MEASUREMENTS))

@@ -19,6 +19,9 @@ from suspension_ros.core.controllers.base import ControllerInput
 class GroundhookController:
     """Continuous groundhook with gain ``gain_n_s_per_m`` (N*s/m)."""
 
+    #: Reads only the plant state.
+    measurements: frozenset[str] = frozenset()
+
     def __init__(self, gain_n_s_per_m: float) -> None:
         self.gain_n_s_per_m = gain_n_s_per_m
 

@@ -19,6 +19,9 @@ from suspension_ros.core.errors import ParameterError
 class HybridController:
     """Skyhook/groundhook blend: total gain ``gain_n_s_per_m`` (N*s/m), blend ``alpha`` (-)."""
 
+    #: Reads only the plant state.
+    measurements: frozenset[str] = frozenset()
+
     def __init__(self, gain_n_s_per_m: float, alpha: float) -> None:
         if not 0.0 <= alpha <= 1.0:
             raise ParameterError(f'controller: hybrid_alpha = {alpha!r}: allowed: [0, 1] (1: skyhook, 0: groundhook)')

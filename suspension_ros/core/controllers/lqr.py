@@ -127,6 +127,9 @@ def design_lqr(model: QuarterCarModel, weights: LqrWeights) -> LqrDesign:
 class LqrController:
     """Full state feedback ``u = -K x`` with ``x = [z_s - z_u, v_s, z_u - z_r, v_u]``."""
 
+    #: The tire deflection needs the road height.
+    measurements: frozenset[str] = frozenset({'road'})
+
     def __init__(self, model: QuarterCarModel, weights: LqrWeights) -> None:
         self.design = design_lqr(model, weights)
         # Plain floats: four multiplications per step are cheaper in Python than a numpy product.

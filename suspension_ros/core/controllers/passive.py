@@ -8,5 +8,8 @@ from suspension_ros.core.controllers.base import ControllerInput
 class PassiveController:
     """Always demands 0 N."""
 
+    #: Reads only the plant state.
+    measurements: frozenset[str] = frozenset()
+
     def command(self, dt_s: float, measured: ControllerInput) -> float:
         return 0.0

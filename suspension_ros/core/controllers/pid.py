@@ -79,6 +79,7 @@ class PidController:
         self.tf_s = derivative_filter_time_constant_s
         self.feedback = feedback
         self._signal = FEEDBACK_SIGNALS[feedback]
+        self.measurements: frozenset[str] = frozenset({'road'}) if feedback == 'body_minus_road' else frozenset()
         self.integral_m_s = 0.0
         self.derivative_m_s = 0.0
         self._previous_m: float | None = None

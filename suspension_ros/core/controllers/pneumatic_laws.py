@@ -48,6 +48,7 @@ class MassFlowVelocityController:
     def __init__(self, gain_kg_per_m: float, base: str = 'unsprung') -> None:
         self.gain_kg_per_m = gain_kg_per_m
         self._road_base = base == 'road'
+        self.measurements: frozenset[str] = frozenset({'road'}) if self._road_base else frozenset()
 
     def command(self, dt_s: float, measured: ControllerInput) -> float:
         s = measured.state
@@ -57,6 +58,9 @@ class MassFlowVelocityController:
 
 class MassFlowSinusoidalController:
     """``mdot = G sin(2 pi f (t - t0) - phi)`` for t >= t0 (0 before), kg/s."""
+
+    #: Reads only the plant state.
+    measurements: frozenset[str] = frozenset()
 
     def __init__(self, amplitude_kg_s: float, frequency_hz: float, phase_lag_rad: float, start_time_s: float) -> None:
         self.amplitude_kg_s = amplitude_kg_s
@@ -73,6 +77,9 @@ class MassFlowSinusoidalController:
 
 class PressureControlController:
     """Seed 002 desired air-spring force ``c_cancel v_rel - k_keep d - c_sky v_s``, N (module docstring)."""
+
+    #: Reads only the plant state.
+    measurements: frozenset[str] = frozenset()
 
     def __init__(self, cancel_damping_n_s_per_m: float, keep_stiffness_n_per_m: float, skyhook_n_s_per_m: float) -> None:
         self.cancel_damping_n_s_per_m = cancel_damping_n_s_per_m

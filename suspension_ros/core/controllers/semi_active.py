@@ -32,6 +32,9 @@ from suspension_ros.core.controllers.base import ControllerInput
 class ClippedSkyhookController:
     """Clipped continuous skyhook with gain ``gain_n_s_per_m`` (N*s/m)."""
 
+    #: Reads only the plant state.
+    measurements: frozenset[str] = frozenset()
+
     def __init__(self, gain_n_s_per_m: float) -> None:
         self.gain_n_s_per_m = gain_n_s_per_m
 
@@ -46,6 +49,9 @@ class ClippedSkyhookController:
 
 class OnOffSkyhookController:
     """On-off skyhook: damping ``on_n_s_per_m`` when skyhook asks for damping, else ``off_n_s_per_m``."""
+
+    #: Reads only the plant state.
+    measurements: frozenset[str] = frozenset()
 
     def __init__(self, on_n_s_per_m: float, off_n_s_per_m: float) -> None:
         self.on_n_s_per_m = on_n_s_per_m
