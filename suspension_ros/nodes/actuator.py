@@ -1,8 +1,8 @@
 """``actuator``: turns the demanded force into the achieved one; publishes ``actuator/state``.
 
 Publishes ``actuator/pressure/<chamber>`` (FluidPressure, absolute Pa) for each chamber of a
-pneumatic or hydraulic model. Subscribes ``controller/command`` and ``plant/state`` (the stroke
-and stroke rate that pneumatic, hydraulic and semi-active models need). Lock-step: once the
+pneumatic or hydraulic model. Subscribes ``controller/command`` and, for the models that need the
+stroke and stroke rate (pneumatic, hydraulic, semi-active), ``plant/state``. Lock-step: once the
 command and state stamped t_k are in, advance over [t_k, t_k+1] and publish the force, stamped
 t_k. Real time: on each new command (``trigger: message``) or on its own 1 kHz timer
 (``trigger: timer``), advance over the time since its last step on the newest command and state;
@@ -20,7 +20,7 @@ from suspension_ros.contract import (
     ACTUATOR_STATE, CONTROLLER_COMMAND, PLANT_STATE, actuator_fields, command_from_fields, plant_state_from_fields,
     pressure_topic,
 )
-from suspension_ros.core.actuators import ActuatorParams, make_actuator
+from suspension_ros.core.actuators import ActuatorParams, make_actuator, needs_state
 from suspension_ros.core.quarter_car import PlantState
 from suspension_ros.nodes import messages
 from suspension_ros.nodes.entry import run_node
@@ -51,11 +51,18 @@ class ActuatorNode(ResponderStage):
             stamp, fields = read_command(data)
             return stamp, command_from_fields(fields)
 
-        self.add_input('state', PLANT_STATE, JointState, state, PlantState(0.0, 0.0, 0.0, 0.0))
+        # A force source needs no stroke: without the state, one wake-up per step less, and in
+        # lock-step the actuator answers the command alone. It still shows up as a subscriber of
+        # plant/state until the run starts, so the plant's start gate counts it either way.
+        if needs_state(self.model):
+            self.add_input('state', PLANT_STATE, JointState, state, PlantState(0.0, 0.0, 0.0, 0.0))
+        else:
+            self.subscribe_until_started(PLANT_STATE, JointState)
         self.add_input('command', CONTROLLER_COMMAND, JointState, command, 0.0)
+        self._no_state = PlantState(0.0, 0.0, 0.0, 0.0)
 
     def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
-        out = self.model.step(h_s, inputs['command'], inputs['state'])
+        out = self.model.step(h_s, inputs['command'], inputs.get('state', self._no_state))
         self.pub.publish(messages.joint_state(actuator_fields(out), stamp_ns))
         for chamber, pressure in out.pressures_pa:
             self.pub_pressure[chamber].publish(messages.fluid_pressure(pressure, stamp_ns, chamber))

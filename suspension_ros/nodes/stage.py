@@ -75,6 +75,7 @@ class LoopStage(LoopNodeBase):
         self.input_subs: dict[str, Subscription] = {}
         self._input_names: list[str] = []
         self.sync: StepSync | None = None
+        self._presence: list[Subscription] = []
 
     def add_input(
         self, name: str, topic: Topic, msg_type: type, decode: Callable[[bytes], tuple[int, Any]], initial: Any = None,
@@ -92,6 +93,20 @@ class LoopStage(LoopNodeBase):
         sub = self.create_subscription(msg_type, topic.name, callback, self.input_qos, raw=True)
         self.input_subs[name] = sub
         return sub
+
+    def subscribe_until_started(self, topic: Topic, msg_type: type) -> None:
+        """Subscribe ``topic`` without using it, until this stage's first step.
+
+        The plant's start gate counts the subscriptions on plant/state; a stage that does not read
+        the state still counts as present, and stops paying a wake-up per message once it runs.
+        """
+        self._presence.append(self.create_subscription(msg_type, topic.name, lambda data: None, self.input_qos, raw=True))
+
+    def started(self) -> None:
+        """The first step ran: drop the subscriptions that were only there to be counted."""
+        for sub in self._presence:
+            self.destroy_subscription(sub)
+        self._presence.clear()
 
     def _on_lock_step_input(self, name: str, stamp_ns: int, value: Any) -> None:
         self.sync.put(name, stamp_ns, value)
@@ -168,7 +183,9 @@ class ResponderStage(LoopStage):
 
     # -- lock-step -----------------------------------------------------------------------------
     def lock_step_inputs(self, stamp_ns: int, inputs: dict[str, Any]) -> None:
-        self._started = True
+        if not self._started:
+            self._started = True
+            self.started()
         self.respond(stamp_ns, stamp_ns / 1e9, inputs, self.dt_s)
         self.k += 1
         if self.last_step(self.k - 1):
@@ -180,6 +197,7 @@ class ResponderStage(LoopStage):
             return
         if not self._started:
             self._started = True
+            self.started()
             if self._timer_mode:
                 self.steady_timer(self.dt_s, self._answer)
         if not self._timer_mode:

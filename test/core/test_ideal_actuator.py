@@ -7,12 +7,14 @@ must hit that curve at every sample, for any step sizes, as long as the rate lim
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from suspension_ros.core.actuators import ActuatorParams, IdealActuator
+from suspension_ros.core.actuators import ActuatorParams, IdealActuator, make_actuator, needs_state
+from suspension_ros.core.quarter_car import PlantState
 
 NO_RATE_LIMIT = 1e12  # N/s, the schema's maximum: never binds for the forces below
 
@@ -87,3 +89,17 @@ def test_zero_time_constant_passes_saturated_demand_through() -> None:
 
 def test_actuator_starts_at_zero_force() -> None:
     assert IdealActuator(ActuatorParams()).force_n == 0.0
+
+
+def test_ideal_actuator_does_not_read_the_state_it_says_it_does_not_need() -> None:
+    """needs_state = False lets the node skip plant/state: the force must not depend on it."""
+    p = ActuatorParams()
+    assert not needs_state(IdealActuator(p))
+    a, b = IdealActuator(p), IdealActuator(p)
+    for k in range(100):
+        demand = 2000.0 * ((k // 10) % 2) - 500.0
+        fa = a.step(1e-3, demand, PlantState(0.0, 0.0, 0.0, 0.0)).force_n
+        fb = b.step(1e-3, demand, PlantState(0.1 * k, -3.0, 0.02, 5.0)).force_n
+        assert fa == fb
+    for kind in ('semi_active', 'pneumatic', 'hydraulic'):
+        assert needs_state(make_actuator(dataclasses.replace(p, type=kind)))

@@ -1,6 +1,6 @@
 """Actuator models: each turns a demanded force into the force applied between body and wheel."""
 
-from suspension_ros.core.actuators.base import Actuator, ActuatorOutput
+from suspension_ros.core.actuators.base import Actuator, ActuatorOutput, needs_state
 from suspension_ros.core.actuators.force_tracking import ForceTracker
 from suspension_ros.core.actuators.hydraulic import HydraulicCylinder
 from suspension_ros.core.actuators.ideal import IdealActuator
@@ -9,6 +9,15 @@ from suspension_ros.core.actuators.semi_active import SemiActiveDamper
 from suspension_ros.core.actuators.selection import ACTUATOR_TYPES, ActuatorParams, make_actuator
 
 __all__ = [
-    'ACTUATOR_TYPES', 'Actuator', 'ActuatorOutput', 'ActuatorParams', 'ForceTracker', 'HydraulicCylinder',
-    'IdealActuator', 'PneumaticActuator', 'SemiActiveDamper', 'make_actuator',
+    'ACTUATOR_TYPES',
+    'Actuator',
+    'ActuatorOutput',
+    'ActuatorParams',
+    'ForceTracker',
+    'HydraulicCylinder',
+    'IdealActuator',
+    'PneumaticActuator',
+    'SemiActiveDamper',
+    'make_actuator',
+    'needs_state',
 ]

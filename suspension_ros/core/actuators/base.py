@@ -40,9 +40,16 @@ class Actuator(Protocol):
     dampers); the actuator node creates one FluidPressure publisher per chamber from it.
 
     ``state`` is the plant state at the start of the step (stroke and stroke rate for models
-    whose force depends on them: dampers, gas springs, cylinders).
+    whose force depends on them: dampers, gas springs, cylinders). A model whose force does not
+    depend on it sets ``needs_state = False``; the actuator node then does not subscribe to the
+    plant state (one message less per step). Without the attribute a model gets the state.
     """
 
     chambers: tuple[str, ...]
 
     def step(self, dt_s: float, demand_n: float, state: PlantState) -> ActuatorOutput: ...
+
+
+def needs_state(model: Actuator) -> bool:
+    """Whether ``model``'s force depends on the plant state it is given."""
+    return bool(getattr(model, 'needs_state', True))

@@ -26,6 +26,8 @@ class IdealActuator:
     """First-order lag with saturation and rate limit; state is the achieved force (N)."""
 
     chambers: tuple[str, ...] = ()
+    #: A force source: the stroke does not matter.
+    needs_state = False
 
     def __init__(self, params: 'ActuatorParams') -> None:
         self.params = params
