@@ -447,7 +447,10 @@ class LeanExecutor(Executor):
         try:
             callback = timer.callback
             if callback is None:
-                handle.call_timer()
+                try:
+                    handle.call_timer()  # still restart the period, as rclpy does
+                except (TimerCancelledError, InvalidHandle):
+                    pass
                 return
             is_coro, info_arg = self._cached(
                 timer, callback, lambda cb: (inspect.iscoroutinefunction(cb), _timer_info_argument(cb))
