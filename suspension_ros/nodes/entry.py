@@ -35,6 +35,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from suspension_ros.core.errors import SuspensionError
+from suspension_ros.nodes.realtime import apply_realtime_knobs
 from suspension_ros.nodes.executor import LeanExecutor
 
 #: Exit codes: 0 done or stopped by a signal, 2 bad parameters, 3 peers never matched / failure.
@@ -187,6 +188,9 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
         return max(finished_codes + [_exit_code(n) for n in live], default=0)
 
     try:
+        # Scheduling and CPU affinity from the environment, before the first node (and its DDS
+        # threads) exists; every thread of the process is set either way.
+        apply_realtime_knobs(lambda line: print(line, file=sys.stderr, flush=True))
         executor = make_executor()
         for make in makers:
             node = make()

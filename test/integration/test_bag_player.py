@@ -112,7 +112,8 @@ def test_player_params_load_offline(tmp_path: Path) -> None:
 #: LQR: its command depends on the plant state and the road (tire deflection), so a replay that
 #: mixed up steps or topics would change it.
 LQR = {'/**/controller': {'type': 'lqr'}}
-PLAYED = [ROAD_PROFILE.name, PLANT_STATE.name, BODY_IMU.name]
+# What the LQR controller reads (its law uses the state and the road height, not the IMU).
+PLAYED = [ROAD_PROFILE.name, PLANT_STATE.name]
 
 
 @pytest.fixture(scope='module')
@@ -150,14 +151,13 @@ def test_replayed_plant_data_reproduces_the_recorded_commands(
             'pace_topic': pace, 'pace_lead_s': 0.02, 'min_subscribers': 2,
         },
     })
-    sim_time = ['-p', 'use_sim_time:=true']
     with ProcessGroup(tmp_path / 'logs') as group:
-        group.start('bag_recorder', node_argv('bag_recorder', scenario, args=sim_time))
-        group.start('controller', node_argv('controller', scenario, args=sim_time))
+        group.start('bag_recorder', node_argv('bag_recorder', scenario))
+        group.start('controller', node_argv('controller', scenario))
         player = group.start('bag_player', node_argv('bag_player', scenario))
         group.wait_ok(SHORT_TIMEOUT_S * 2)
     log = player.stderr_text()
-    assert 'played 2400 messages' in log  # 3 topics + /clock, 600 steps
+    assert 'played 1800 messages' in log  # 2 topics + /clock, 600 steps
     waits = int(log.split('waited for the pace topic ')[1].split(' times')[0])
     assert (waits > 0) == bool(pace), log
 

@@ -125,7 +125,7 @@ def test_signal_closes_the_recorders_bag(tmp_path: Path, signum: signal.Signals,
     with ProcessGroup(tmp_path / 'logs') as group:
         recorder = group.start(
             'bag_recorder',
-            node_argv('bag_recorder', scenario, args=['-p', f'bag_path:={bag}', '-p', 'use_sim_time:=true']),
+            node_argv('bag_recorder', scenario, args=['-p', f'bag_path:={bag}']),
             watch_stderr=True,
         )
         assert recorder.wait_for_stderr('recording', SHORT_TIMEOUT_S), group.report('recorder never logged "recording"')

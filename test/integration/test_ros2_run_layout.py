@@ -218,7 +218,7 @@ def test_installed_loop_runs_in_lock_step(workspace: Path, tmp_path: Path) -> No
     install run 10 lock-step steps together and each exits 0 by itself."""
     scenario = tmp_path / 'tiny.yaml'
     scenario.write_text(TINY_SCENARIO)
-    common = ['--params-file', str(scenario), '-p', 'loop_mode:=lock_step', '-p', 'use_sim_time:=true']
+    common = ['--params-file', str(scenario), '-p', 'loop_mode:=lock_step']
     procs = {
         exe: start(workspace, exe, common + (['-p', 'min_state_subscribers:=2'] if exe == 'quarter_car_plant' else []), tmp_path)
         for exe in ('road_generator', 'controller', 'actuator', 'quarter_car_plant')

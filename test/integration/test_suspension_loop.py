@@ -53,7 +53,7 @@ def test_one_process_lock_step_equals_offline_run(controller: str, tmp_path: Pat
         changes['/**/controller'] = {'type': 'skyhook'}
     scenario = short_scenario(tmp_path / 'scenario.yaml', changes)
     bag = tmp_path / 'bag'
-    argv = loop_argv(scenario, '--with-recorder', ros_args=('-p', f'bag_path:={bag}', '-p', 'use_sim_time:=true'))
+    argv = loop_argv(scenario, '--with-recorder', ros_args=('-p', f'bag_path:={bag}'))
 
     assert run_loop(tmp_path / 'logs', argv) == 0
 
