@@ -56,6 +56,8 @@ if TYPE_CHECKING:
     from rclpy.node import Node
 
 _MESSAGE_ONLY = Subscription.CallbackType.MessageOnly
+#: Most messages one wake takes from one subscription with a deep queue.
+MAX_TAKES_PER_WAKE = 32
 
 
 def _timer_info_argument(callback: Callable[..., Any]) -> Optional[str]:
@@ -110,6 +112,7 @@ class LeanExecutor(Executor):
         # Per entity: (callback, extra) as last inspected, so a callback's signature is inspected
         # once, not on every call (rclpy inspects a timer callback's signature on every tick).
         self._call_cache: dict[int, tuple[Any, Any]] = {}
+        self._take_limits: dict[int, int] = {}
         # >0 while callbacks run: a nested spin (spin_until_future_complete from a callback) then
         # leaves out entities whose callback group is busy, as rclpy does.
         self._depth = 0
@@ -177,6 +180,7 @@ class LeanExecutor(Executor):
         self._release()
         self._dirty = False  # cleared first: a wake during the rebuild asks for another one
         self._call_cache = {}
+        self._take_limits = {}
         held = ExitStack()
         try:
             nodes = self.get_nodes()
@@ -478,23 +482,36 @@ class LeanExecutor(Executor):
             self._depth -= 1
             self._leave_group(timer)
 
+    def _takes_per_wake(self, sub: Any) -> int:
+        """1 for a latest-value subscription (depth 1), else up to :data:`MAX_TAKES_PER_WAKE`."""
+        n = self._take_limits.get(id(sub))
+        if n is None:
+            depth = getattr(sub.qos_profile, 'depth', 1)
+            n = self._take_limits[id(sub)] = 1 if depth <= 1 else min(depth, MAX_TAKES_PER_WAKE)
+        return n
+
     def _call_subscription(self, sub: Any, node: 'Node') -> None:
         if not self._enter_group(sub):
             return
         self._depth += 1
         try:
-            try:
-                taken = sub.handle.take_message(sub.msg_type, sub.raw)
-            except InvalidHandle:
-                return
-            if taken is None:
-                return
-            callback = sub.callback
-            args = (taken[0],) if sub._callback_type is _MESSAGE_ONLY else tuple(taken)
-            if self._cached(sub, callback, inspect.iscoroutinefunction):
-                self._queue(callback, args, node)
-            else:
-                callback(*args)
+            # A deep queue (the recorder's, lock-step inputs) is worked off in one wake, up to a
+            # bound so that timers still run: one wait per message is what costs here.
+            for _ in range(self._takes_per_wake(sub)):
+                try:
+                    taken = sub.handle.take_message(sub.msg_type, sub.raw)
+                except InvalidHandle:
+                    return
+                if taken is None:
+                    return
+                callback = sub.callback
+                args = (taken[0],) if sub._callback_type is _MESSAGE_ONLY else tuple(taken)
+                if self._cached(sub, callback, inspect.iscoroutinefunction):
+                    self._queue(callback, args, node)
+                else:
+                    callback(*args)
+                if self._dirty and not self._still_served(sub, node, 'subscriptions'):
+                    return
         finally:
             self._depth -= 1
             self._leave_group(sub)

@@ -153,7 +153,9 @@ def test_replayed_plant_data_reproduces_the_recorded_commands(
     })
     with ProcessGroup(tmp_path / 'logs') as group:
         group.start('bag_recorder', node_argv('bag_recorder', scenario))
-        group.start('controller', node_argv('controller', scenario))
+        # Sim time only so that the controller subscribes /clock too (our nodes do not need it): the
+        # player's gate then sees two subscribers on /clock as on every played topic.
+        group.start('controller', node_argv('controller', scenario, args=['-p', 'use_sim_time:=true']))
         player = group.start('bag_player', node_argv('bag_player', scenario))
         group.wait_ok(SHORT_TIMEOUT_S * 2)
     log = player.stderr_text()
