@@ -289,7 +289,7 @@ class BagPlayerNode(LoopNodeBase):
         self._first_log_ns = self._next[1]
         self._start_ns = 0
         self._play_timer: Timer | None = None
-        self._gate_deadline_ns = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
+        self._gate_deadline_ns = self.steady_ns() + int(self.shared.start_timeout_s * 1e9)
         self._gate_timer = self.steady_timer(GATE_PERIOD_S, self._try_start)
         self.get_logger().info(
             f'playing {self.bag_path}: {", ".join(f"{b} -> {p.topic_name}" for b, p in self.pubs.items())}'
@@ -348,9 +348,9 @@ class BagPlayerNode(LoopNodeBase):
         missing = self.missing_subscribers()
         if not missing:
             self._gate_timer.cancel()
-            self._start_ns = self.steady.now().nanoseconds
+            self._start_ns = self.steady_ns()
             self._play_timer = self.steady_timer(MIN_WAIT_NS / 1e9, self._play)
-        elif self.steady.now().nanoseconds > self._gate_deadline_ns:
+        elif self.steady_ns() > self._gate_deadline_ns:
             self._gate_timer.cancel()
             self.get_logger().error(
                 f'subscribers not matched after start_timeout_s = {self.shared.start_timeout_s} s: '
@@ -366,7 +366,7 @@ class BagPlayerNode(LoopNodeBase):
         """Send every message that is due (at most a batch), then sleep until the next one."""
         if self.done:
             return
-        now = self.steady.now().nanoseconds
+        now = self.steady_ns()
         self._paced_out = False
         for _ in range(BATCH_MESSAGES):
             if self._next is None:
@@ -399,7 +399,7 @@ class BagPlayerNode(LoopNodeBase):
         elif self.rate == 0.0:
             wait = 0
         else:
-            wait = self._due_ns(self._next[1]) - self.steady.now().nanoseconds
+            wait = self._due_ns(self._next[1]) - self.steady_ns()
         # reset() restarts the period from now: the timer acts as a one-shot at the next due time.
         self._play_timer.timer_period_ns = max(MIN_WAIT_NS, wait)
         self._play_timer.reset()

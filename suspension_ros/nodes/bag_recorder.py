@@ -25,8 +25,9 @@ from pathlib import Path
 from typing import Any
 
 import yaml
+from rcl_interfaces.srv import GetParameters
+from rclpy.client import Client
 from rclpy.parameter import parameter_value_to_python
-from rclpy.parameter_client import AsyncParameterClient
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState
@@ -120,17 +121,21 @@ class BagRecorderNode(LoopNodeBase):
             if (name, msgtype) not in self._gate:
                 self._subscribe(name, msgtype)
         if self._gate:
-            self._gate_deadline = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
+            self._gate_deadline = self.steady_ns() + int(self.shared.start_timeout_s * 1e9)
             self._gate_timer = self.steady_timer(0.002, self._open_gate)
         self._peer_values: dict[str, dict[str, Any]] = {}
-        self._param_clients = [AsyncParameterClient(self, p) for p in _PEERS]
+        # One get_parameters client per peer (not rclpy's six-client AsyncParameterClient), each
+        # destroyed once answered: every entity costs the executor on each of ~4000 wakes a second.
+        self._param_clients: dict[str, Client] = {
+            peer: self.create_client(GetParameters, f'{peer}/get_parameters') for peer in _PEERS
+        }
         self._requested: set[str] = set()
         self._params_settled = False
         self._recording_complete = False
         self._param_timer = self.steady_timer(0.05, self._fetch_parameters)
         self._seen_publishers = False
         self.steady_timer(0.1, self._check_publishers_left)
-        self._param_deadline = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
+        self._param_deadline = self.steady_ns() + int(self.shared.start_timeout_s * 1e9)
         self.get_logger().info(f'recording {len(wanted)} topics to {path}')
 
     def _subscribe(self, name: str, msgtype: str) -> None:
@@ -140,12 +145,12 @@ class BagRecorderNode(LoopNodeBase):
 
     def _open_gate(self) -> None:
         unmatched = [s.topic_name for s in self.subs if s.get_publisher_count() < 1]
-        timed_out = self.steady.now().nanoseconds > self._gate_deadline
+        timed_out = self.steady_ns() > self._gate_deadline
         if unmatched and not timed_out:
             return
         if unmatched:
             self.get_logger().warning(f'no publisher matched yet on {", ".join(unmatched)}; recording anyway')
-        self._gate_timer.cancel()
+        self.destroy_timer(self._gate_timer)
         for name, msgtype in self._gate:
             self._subscribe(name, msgtype)
 
@@ -155,11 +160,12 @@ class BagRecorderNode(LoopNodeBase):
         topic = connection.topic
         write = self.writer.write
         lock_step = self.lock_step
+        now_ns = self.now_ns
 
         def callback(data: bytes) -> None:
             # A message proves a publisher existed, even one that came and went between two checks.
             self._seen_publishers = True
-            stamp = cdr_stamp_ns(data) if lock_step else self.now_ns()
+            stamp = cdr_stamp_ns(data) if lock_step else now_ns()
             write(connection, stamp, data)
             self.counts[topic] += 1
             if self.step_count is not None and lock_step and self.counts[topic] >= self.step_count:
@@ -171,7 +177,7 @@ class BagRecorderNode(LoopNodeBase):
         if all(c >= self.step_count for c in self.counts.values()):
             self._recording_complete = True
             # Peers that did not answer yet get a short grace period, not the whole start timeout.
-            now = self.steady.now().nanoseconds
+            now = self.steady_ns()
             self._param_deadline = min(self._param_deadline, now + 2_000_000_000)
             if self._params_settled:
                 self.finish()
@@ -201,27 +207,31 @@ class BagRecorderNode(LoopNodeBase):
                 self.get_logger().info('all publishers left; closing the bag')
             self._recording_complete = True
             # Peers that never answered the parameter request get a short grace period only.
-            now = self.steady.now().nanoseconds
+            now = self.steady_ns()
             self._param_deadline = min(self._param_deadline, now + 2_000_000_000)
             if self._params_settled:
                 self.finish()
 
     def _fetch_parameters(self) -> None:
         """Ask each peer once for its declared parameters; stop asking at the deadline."""
-        pending = [c for c in self._param_clients if c.remote_node_name not in self._peer_values]
-        if not pending or self.steady.now().nanoseconds > self._param_deadline:
-            self._param_timer.cancel()
+        pending = [peer for peer in self._param_clients if peer not in self._peer_values]
+        if not pending or self.steady_ns() > self._param_deadline:
+            self.destroy_timer(self._param_timer)
+            for client in self._param_clients.values():
+                self.destroy_client(client)
+            self._param_clients.clear()
             self._params_settled = True
             if self._recording_complete:
                 self.finish()
             return
-        for client in pending:
-            if client.remote_node_name in self._requested or not client.services_are_ready():
+        for peer in pending:
+            client = self._param_clients[peer]
+            if peer in self._requested or not client.service_is_ready():
                 continue
-            self._requested.add(client.remote_node_name)
-            names = [s.name for s in node_specs(client.remote_node_name)]
-            future = client.get_parameters(names)
-            future.add_done_callback(lambda f, c=client, n=names: self._store(c.remote_node_name, n, f))
+            self._requested.add(peer)
+            names = [s.name for s in node_specs(peer)]
+            future = client.call_async(GetParameters.Request(names=names))
+            future.add_done_callback(lambda f, p=peer, n=names: self._store(p, n, f))
 
     def _store(self, remote: str, names: list[str], future: Any) -> None:
         result = future.result()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 from rclpy.clock import Clock, ClockType
@@ -43,6 +44,7 @@ class LoopNodeBase(Node):
         self.step_count = self.shared.step_count
         self.lock_step = self.shared.loop_mode == 'lock_step'
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._system_time = not self.get_parameter('use_sim_time').value
         self.done = False
         self.exit_code = 0
 
@@ -51,8 +53,19 @@ class LoopNodeBase(Node):
         return self.create_timer(period_s, callback, clock=self.steady)
 
     def now_ns(self) -> int:
-        """Node clock (ROS time) in ns: the stamp of real-time messages."""
+        """Node clock (ROS time) in ns: the stamp of real-time messages.
+
+        Without sim time the ROS clock is the system clock; ``time.time_ns`` reads the same
+        CLOCK_REALTIME in a fraction of a microsecond instead of ~7 µs through rclpy.
+        """
+        if self._system_time:
+            return time.time_ns()
         return self.get_clock().now().nanoseconds
+
+    @staticmethod
+    def steady_ns() -> int:
+        """Steady time in ns: CLOCK_MONOTONIC, the clock of rclpy's STEADY_TIME (and of the timers)."""
+        return time.monotonic_ns()
 
     def finish(self, exit_code: int = 0) -> None:
         """Mark this node's part of the run as over, once its last messages are delivered.

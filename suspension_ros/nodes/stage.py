@@ -121,7 +121,7 @@ class LoopStage(LoopNodeBase):
         held = self.held[name]
         held.value = value
         held.stamp_ns = stamp_ns
-        held.received_ns = self.steady.now().nanoseconds
+        held.received_ns = self.steady_ns()
         self.real_time_input(name)
 
     def lock_step_inputs(self, stamp_ns: int, inputs: dict[str, Any]) -> None:
@@ -174,7 +174,7 @@ class ResponderStage(LoopStage):
         self._last_answer_ns: int | None = None
         self._first_stamp_ns: int | None = None
         self._timer_mode = not self.lock_step and self.shared.trigger == 'timer'
-        self._start_deadline_ns = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
+        self._start_deadline_ns = self.steady_ns() + int(self.shared.start_timeout_s * 1e9)
         self._watch = self.steady_timer(PEER_CHECK_PERIOD_S, self._check_peers)
 
     def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
@@ -206,7 +206,7 @@ class ResponderStage(LoopStage):
     def _answer(self) -> None:
         if self.done:
             return
-        now = self.steady.now().nanoseconds
+        now = self.steady_ns()
         h = self.measured_step_s(now, self._last_answer_ns)
         self._last_answer_ns = now
         stamp = self.held[self.STAMP_FROM].stamp_ns
@@ -226,7 +226,7 @@ class ResponderStage(LoopStage):
             return
         trigger = self.input_subs[self.TRIGGER]
         if not self._started:
-            if self.steady.now().nanoseconds > self._start_deadline_ns:
+            if self.steady_ns() > self._start_deadline_ns:
                 missing = [f'{s.topic_name} ({s.get_publisher_count()} publishers)' for s in self.input_subs.values()]
                 self.finish_run(EXIT_FAILURE, f'no step started within start_timeout_s = '
                                 f'{self.shared.start_timeout_s} s on: {", ".join(missing)}')
@@ -249,7 +249,7 @@ class ClockOwnerStage(LoopStage):
     def __init__(self, node_name: str, **node_kwargs: Any) -> None:
         super().__init__(node_name, **node_kwargs)
         self._last_tick_ns: int | None = None
-        self._start_deadline_ns = self.steady.now().nanoseconds + int(self.shared.start_timeout_s * 1e9)
+        self._start_deadline_ns = self.steady_ns() + int(self.shared.start_timeout_s * 1e9)
         self._start_timer = self.steady_timer(0.005, self._try_start)
 
     def missing_peers(self) -> list[str]:
@@ -268,15 +268,15 @@ class ClockOwnerStage(LoopStage):
     def _try_start(self) -> None:
         missing = self.missing_peers()
         if not missing:
-            self._start_timer.cancel()
+            self.destroy_timer(self._start_timer)
             steps = self.step_count or 'unbounded'
             self.get_logger().info(f'peers matched; starting {steps} {self.shared.loop_mode} steps')
             if self.lock_step:
                 self.publish_step(0)
             else:
                 self.steady_timer(self.dt_s, self._tick)
-        elif self.steady.now().nanoseconds > self._start_deadline_ns:
-            self._start_timer.cancel()
+        elif self.steady_ns() > self._start_deadline_ns:
+            self.destroy_timer(self._start_timer)
             self.finish_run(EXIT_FAILURE, f'peers not matched after start_timeout_s = {self.shared.start_timeout_s} s: '
                             + '; '.join(missing))
 
@@ -291,7 +291,7 @@ class ClockOwnerStage(LoopStage):
     def _tick(self) -> None:
         if self.done:
             return
-        now = self.steady.now().nanoseconds
+        now = self.steady_ns()
         if self._last_tick_ns is not None:
             # Integrate over the time that really passed, so simulated time keeps up with the
             # wall clock when a tick is late.
