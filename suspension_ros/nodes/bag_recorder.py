@@ -38,6 +38,7 @@ from suspension_ros.core.scenario import RecorderParams, node_specs
 from suspension_ros.nodes.base import LoopNodeBase
 from suspension_ros.core.errors import ParameterError
 from suspension_ros.nodes.entry import run_node
+from suspension_ros.nodes.executor import POLLED
 from suspension_ros.nodes.parameters import declare_group
 
 _KNOWN_TYPES = {t.name: t.msgtype for t in LOOP_TOPICS + (CLOCK,)}
@@ -64,6 +65,8 @@ def topic_type(name: str) -> str | None:
     return None
 #: The loop's nodes whose parameters a bag records (not other recorders or players).
 _PEERS = ('road_generator', 'quarter_car_plant', 'controller', 'actuator')
+#: How often the recorder takes what arrived, s.
+POLL_PERIOD_S = 0.01
 #: Recorder history: deep enough to absorb a burst while the bag flushes a chunk to disk.
 _RECORDER_DEPTH = 1000
 
@@ -135,13 +138,34 @@ class BagRecorderNode(LoopNodeBase):
         self._param_timer = self.steady_timer(0.05, self._fetch_parameters)
         self._seen_publishers = False
         self.steady_timer(0.1, self._check_publishers_left)
+        self.steady_timer(POLL_PERIOD_S, self._poll)
         self._param_deadline = self.steady_ns() + int(self.shared.start_timeout_s * 1e9)
         self.get_logger().info(f'recording {len(wanted)} topics to {path}')
 
     def _subscribe(self, name: str, msgtype: str) -> None:
-        self.subs.append(
-            self.create_subscription(_MSG_CLASSES[msgtype], name, self._callbacks[name], self._sub_qos, raw=True)
-        )
+        sub = self.create_subscription(_MSG_CLASSES[msgtype], name, self._callbacks[name], self._sub_qos, raw=True)
+        # Polled, not waited on: see _poll. (rclpy's own executor ignores the mark and calls the
+        # callback per message, which records the same way.)
+        setattr(sub, POLLED, True)
+        self.subs.append(sub)
+
+    def _poll(self) -> None:
+        """Take everything that arrived on every topic and record it.
+
+        A recorder needs no low latency, and one executor wake per message (5000 a second) was
+        most of its CPU; every POLL_PERIOD_S it works off its reliable queues instead (qos_depth
+        1000 = 1 s at 1 kHz, a hundred polls of margin).
+        """
+        for sub in self.subs:
+            callback = sub.callback
+            with sub.handle:
+                take = sub.handle.take_message
+                while (taken := take(sub.msg_type, True)) is not None:
+                    callback(*taken)
+
+    def finish(self, exit_code: int = 0) -> None:
+        self._poll()  # what arrived since the last poll
+        super().finish(exit_code)
 
     def _open_gate(self) -> None:
         unmatched = [s.topic_name for s in self.subs if s.get_publisher_count() < 1]
@@ -160,12 +184,13 @@ class BagRecorderNode(LoopNodeBase):
         topic = connection.topic
         write = self.writer.write
         lock_step = self.lock_step
-        now_ns = self.now_ns
 
-        def callback(data: bytes) -> None:
+        def callback(data: bytes, info: dict[str, Any]) -> None:
             # A message proves a publisher existed, even one that came and went between two checks.
             self._seen_publishers = True
-            stamp = cdr_stamp_ns(data) if lock_step else now_ns()
+            # Real time: when DDS received it (the system clock, like the node clock), not when it
+            # was polled.
+            stamp = cdr_stamp_ns(data) if lock_step else info['received_timestamp']
             write(connection, stamp, data)
             self.counts[topic] += 1
             if self.step_count is not None and lock_step and self.counts[topic] >= self.step_count:
@@ -195,6 +220,7 @@ class BagRecorderNode(LoopNodeBase):
         """
         if self.done or self.step_count is None:  # an unbounded run records until it is stopped
             return
+        self._poll()  # so that what is still queued counts before "left early" is decided
         publishing = sum(sub.get_publisher_count() for sub in self.subs)
         if publishing:
             self._seen_publishers = True

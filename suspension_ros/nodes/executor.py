@@ -56,6 +56,8 @@ if TYPE_CHECKING:
     from rclpy.node import Node
 
 _MESSAGE_ONLY = Subscription.CallbackType.MessageOnly
+#: Attribute that marks a subscription its node polls itself: it does not wake the executor.
+POLLED = 'suspension_polled'
 #: Most messages one wake takes from one subscription with a deep queue.
 MAX_TAKES_PER_WAKE = 32
 
@@ -196,7 +198,9 @@ class LeanExecutor(Executor):
 
             n_events = n_subs = n_guards = n_timers = n_clients = n_services = 0
             for node in nodes:
-                hold(node.subscriptions, self._subs_by_ptr, self._sub_handles, node)
+                # A subscription its node polls itself (the recorder's) is left out of the wait set.
+                waited = [sub for sub in node.subscriptions if not getattr(sub, POLLED, False)]
+                hold(waited, self._subs_by_ptr, self._sub_handles, node)
                 hold(node.timers, self._timers_by_ptr, self._timer_handles, node)
                 hold(node.clients, self._clients_by_ptr, self._client_handles, node)
                 hold(node.services, self._services_by_ptr, self._service_handles, node)
