@@ -27,6 +27,7 @@ from typing import Any
 import yaml
 from rcl_interfaces.srv import GetParameters
 from rclpy.client import Client
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.parameter import parameter_value_to_python
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
@@ -143,7 +144,15 @@ class BagRecorderNode(LoopNodeBase):
         self.get_logger().info(f'recording {len(wanted)} topics to {path}')
 
     def _subscribe(self, name: str, msgtype: str) -> None:
-        sub = self.create_subscription(_MSG_CLASSES[msgtype], name, self._callbacks[name], self._sub_qos, raw=True)
+        # Without QoS event handlers: with Fast DDS, a wait that includes a subscription's event
+        # returns at once for as long as that subscription holds unread data (measured: 50 000
+        # empty wakes a second), and a polled subscription holds data up to POLL_PERIOD_S. A
+        # publisher with an incompatible QoS still shows: nothing matches, and the gate and the
+        # end-of-run check name the topic.
+        sub = self.create_subscription(
+            _MSG_CLASSES[msgtype], name, self._callbacks[name], self._sub_qos, raw=True,
+            event_callbacks=SubscriptionEventCallbacks(use_default_callbacks=False),
+        )
         # Polled, not waited on: see _poll. (rclpy's own executor ignores the mark and calls the
         # callback per message, which records the same way.)
         setattr(sub, POLLED, True)
