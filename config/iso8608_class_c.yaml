@@ -2,7 +2,7 @@
 # an ISO 8608 class C road at 20 m/s (72 km/h). A standard ROS 2 params file: suspension-sim and the node
 # graph read the same file.
 #
-# Convention (docs/elements/roads.md, DESIGN.md section 9): displacement PSD Gd(n) = Gd(n0) (n/n0)^-2,
+# Convention (docs/elements/roads.md): displacement PSD Gd(n) = Gd(n0) (n/n0)^-2,
 # n0 = 0.1 cycles/m, class C geometric mean Gd(n0) = 256e-6 m^3, generated in space over
 # 0.011-2.83 cycles/m (0.22-56.6 Hz at 20 m/s); RMS height over that band 15.2 mm. The seed picks the
 # realisation: same seed, same road. Class, speed and seed are our choice (seed 001 gives no road).

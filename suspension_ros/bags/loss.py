@@ -1,6 +1,6 @@
 """Message loss accounting per topic from header stamps: count, gaps, duplicates, disorder.
 
-Two rules, chosen per bag (DESIGN.md section 3):
+Two rules, chosen per bag:
 
 - **Lock-step** (``lockstep=True``): every message of step k is stamped exactly ``k * dt``. A
   stamp that is not a multiple of the period is ``off_grid``; ``missing`` is exact: the steps k

@@ -1,6 +1,6 @@
 """ISO 8608 random road: a seeded, band-limited realisation of a road class, read at vehicle speed.
 
-Convention (DESIGN.md section 9, ISO 8608 with waviness w = 2): the one-sided displacement PSD in
+Convention (ISO 8608 with waviness w = 2): the one-sided displacement PSD in
 space is
 
     Gd(n) = Gd(n0) (n / n0)^-2,   n0 = 0.1 cycles/m,

@@ -42,7 +42,7 @@ SCENARIO_YAML = "/**:\n  ros__parameters:\n    duration_s: 1.0\n"
 # A JointState as rclpy 9.1.2 (ros-kilted-rclpy, Fast CDR) serialises it, from
 # ``serialize_message(JointState(name=['a'], position=[1.0], velocity=[2.0]))`` with stamp
 # (1 s, 2 ns) and ``effort=[]``: the last 4 bytes align the empty float64[] to 8 and are left
-# uninitialised. rosbags 0.11.9 rejects it with "CDR message size mismatch" (DESIGN.md section 6).
+# uninitialised. rosbags 0.11.9 rejects it with "CDR message size mismatch".
 RCLPY_PADDED_JOINT_STATE = bytes.fromhex(
     '0001000001000000020000000100000000787072010000000200000061005f6501000000000000000000f03f'
     '01000000720a202000000000000000400000000020223c3c'

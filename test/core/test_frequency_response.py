@@ -1,4 +1,4 @@
-"""Transmissibility: analytic response, the sampled loop, and the dwell and chirp estimates (issue 4 item 4).
+"""Transmissibility: analytic response, the sampled loop, and the dwell and chirp estimates.
 
 Plant: seed 001 (config/quarter_car_bump.yaml: 300 kg, 80 kg, 17200 N/m, 1200 N s/m, 196000 N/m;
 modes 1.166 Hz and 8.139 Hz from ``quarter_car.modes``). Road amplitude 5 mm, seed 000 Table 1.
@@ -179,7 +179,7 @@ def test_with_road_rejects_unknown_names() -> None:
         fr.with_road(_scenario(), sine_amplitude_m=-1.0)
 
 
-# --- sine dwell (issue 4 item 4) ------------------------------------------------------------------
+# --- sine dwell ------------------------------------------------------------------
 
 
 @pytest.mark.parametrize('overrides', [[], SKYHOOK], ids=['passive', 'skyhook'])

@@ -55,7 +55,7 @@ def _target(f: np.ndarray, road: Iso8608Road) -> np.ndarray:
 
 
 def test_class_values_and_band_integral_by_hand() -> None:
-    """DESIGN.md section 9 values; class C RMS over 0.011-2.83 cycles/m computed by hand."""
+    """ISO 8608 geometric-mean class values (docs/elements/roads.md); class C RMS over 0.011-2.83 cycles/m computed by hand."""
     assert [ISO8608_GD_N0_M3[c] / 1e-6 for c in ISO8608_CLASSES] == pytest.approx(
         [16, 64, 256, 1024, 4096, 16384, 65536, 262144], rel=1e-12
     )

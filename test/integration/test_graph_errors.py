@@ -1,6 +1,6 @@
 """How the node processes fail and stop: bad parameters, missing peers, signals to the recorder.
 
-DESIGN.md section 5: a bad value gives a clear one-line message and a non-zero exit, not a
+A bad value gives a clear one-line message and a non-zero exit, not a
 traceback. Section 6: SIGINT / SIGTERM close the bag cleanly (the rosbags writer is not
 crash-safe, so a clean close is the only way to get a complete bag).
 """

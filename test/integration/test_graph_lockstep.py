@@ -1,7 +1,7 @@
 """Lock-step runs of the real node graph (five processes) against the offline loop.
 
-DESIGN.md section 2: one model, two drivers; a lock-step run of the graph and ``suspension-sim``
-on the same YAML give the same numbers. Section 3: every message of step k is stamped k*dt.
+One model, two drivers; a lock-step run of the graph and ``suspension-sim``
+on the same YAML give the same numbers, and every message of step k is stamped k*dt.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Namespaced corners (``-r __ns:=/front_left`` on all five nodes), alone and two in one domain.
 
-DESIGN.md section 1: users drop the nodes into a vehicle stack, namespaced per corner. Relative
+Users drop the nodes into a vehicle stack, namespaced per corner. Relative
 topics follow the namespace; a corner's results must not depend on the namespace, nor on
 another corner running beside it.
 """

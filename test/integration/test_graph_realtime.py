@@ -2,7 +2,7 @@
 
 Only robust facts are asserted: every node exits 0, plant/state holds more than half the nominal
 message count with strictly increasing stamps, and commands (and actuator outputs) carry the
-stamp of the plant state they answer (DESIGN.md section 3). Rates, jitter and latency are the
+stamp of the plant state they answer. Rates, jitter and latency are the
 benchmark's business, not a test's.
 """
 
@@ -15,7 +15,7 @@ from suspension_ros.core.scenario import load_scenario
 
 pytestmark = pytest.mark.integration
 
-# A failed start costs start_timeout_s; discovery takes 0.06-2.7 s here (DESIGN.md section 4).
+# A failed start costs start_timeout_s; discovery takes 0.06-2.7 s here.
 REAL_TIME = {'/**': {'loop_mode': 'real_time', 'duration_s': 1.0, 'start_timeout_s': 15.0}}
 
 

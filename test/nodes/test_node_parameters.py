@@ -1,6 +1,6 @@
 """declare_group: the core parameter schema declared on a real rclpy node (in-process, no peers).
 
-DESIGN.md sections 2 and 5: parameters are a schema (type, unit, range, read-only), and a bad
+Parameters are a schema (type, unit, range, read-only), and a bad
 override becomes one clear ParameterError naming the parameter, the value and the range.
 """
 

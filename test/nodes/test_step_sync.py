@@ -1,4 +1,4 @@
-"""StepSync: the lock-step bookkeeping of the nodes, without ROS (DESIGN.md section 3).
+"""StepSync: the lock-step bookkeeping of the nodes, without ROS.
 
 A step's inputs may arrive in any order and interleaved with the next step's; a repeated or
 stale message must never change a step's result.
