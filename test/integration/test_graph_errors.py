@@ -1,7 +1,7 @@
 """How the node processes fail and stop: bad parameters, missing peers, signals to the recorder.
 
 A bad value gives a clear one-line message and a non-zero exit, not a
-traceback. Section 6: SIGINT / SIGTERM close the bag cleanly (the rosbags writer is not
+traceback. SIGINT / SIGTERM close the bag cleanly (the rosbags writer is not
 crash-safe, so a clean close is the only way to get a complete bag).
 """
 
