@@ -32,8 +32,10 @@ from suspension_ros.nodes.step_sync import StepSync
 
 #: A measured real-time step is capped at this many nominal steps, so a stall cannot produce a huge step.
 MAX_STEP_FACTOR = 10.0
-#: How often a real-time responder checks whether the publisher it answers is still there, s.
+#: How often a stage checks its peers (start deadline, publishers that left), s.
 PEER_CHECK_PERIOD_S = 0.1
+#: A stage still waiting for its first step after this long says what it waits for, s.
+WAIT_LOG_AFTER_S = 2.0
 
 
 @dataclass
@@ -76,6 +78,10 @@ class LoopStage(LoopNodeBase):
         self._input_names: list[str] = []
         self.sync: StepSync | None = None
         self._presence: list[Subscription] = []
+        self._created_ns = self.steady_ns()
+        self._said_waiting = False
+        self._gone: set[str] = set()
+        self._watch = self.steady_timer(PEER_CHECK_PERIOD_S, self._check_peers)
 
     def add_input(
         self, name: str, topic: Topic, msg_type: type, decode: Callable[[bytes], tuple[int, Any]], initial: Any = None,
@@ -128,6 +134,37 @@ class LoopStage(LoopNodeBase):
         """Every input of step ``k`` (stamped ``stamp_ns``) is in."""
         raise NotImplementedError
 
+    @property
+    def running(self) -> bool:
+        """Whether the first step has run."""
+        raise NotImplementedError
+
+    def waiting_for(self) -> list[str]:
+        """Before the first step: what the stage waits for, as readable items."""
+        return [f'{s.topic_name} ({s.get_publisher_count()} publishers)' for s in self.input_subs.values()]
+
+    def _check_peers(self) -> None:
+        """Say what a stage waits for, and which peer left; stage-specific checks follow."""
+        if self.done:
+            return
+        if not self.running:
+            if not self._said_waiting and self.steady_ns() - self._created_ns > WAIT_LOG_AFTER_S * 1e9:
+                self._said_waiting = True
+                self.get_logger().info('waiting for: ' + '; '.join(self.waiting_for()))
+        else:
+            for name, sub in self.input_subs.items():
+                count = sub.get_publisher_count()
+                if count == 0 and name not in self._gone:
+                    self._gone.add(name)
+                    self.get_logger().warning(f'{sub.topic_name}: its publisher left (no publisher now)')
+                elif count > 0 and name in self._gone:
+                    self._gone.discard(name)
+                    self.get_logger().info(f'{sub.topic_name}: a publisher is back')
+        self.check_peers()
+
+    def check_peers(self) -> None:
+        """Stage-specific checks, every PEER_CHECK_PERIOD_S."""
+
     def real_time_input(self, name: str) -> None:
         """Real time: input ``name`` was just updated in :attr:`held`."""
 
@@ -175,7 +212,10 @@ class ResponderStage(LoopStage):
         self._first_stamp_ns: int | None = None
         self._timer_mode = not self.lock_step and self.shared.trigger == 'timer'
         self._start_deadline_ns = self.steady_ns() + int(self.shared.start_timeout_s * 1e9)
-        self._watch = self.steady_timer(PEER_CHECK_PERIOD_S, self._check_peers)
+
+    @property
+    def running(self) -> bool:
+        return self._started
 
     def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
         """Compute and publish the answer stamped ``stamp_ns`` (time ``t_s`` of the run, s) over ``h_s``."""
@@ -220,16 +260,15 @@ class ResponderStage(LoopStage):
             self.finish_run()
 
     # -- start and end -------------------------------------------------------------------------
-    def _check_peers(self) -> None:
+    def check_peers(self) -> None:
         """Start deadline; in a bounded real-time run, the end once the plant has left."""
         if self.done:
             return
         trigger = self.input_subs[self.TRIGGER]
         if not self._started:
             if self.steady_ns() > self._start_deadline_ns:
-                missing = [f'{s.topic_name} ({s.get_publisher_count()} publishers)' for s in self.input_subs.values()]
                 self.finish_run(EXIT_FAILURE, f'no step started within start_timeout_s = '
-                                f'{self.shared.start_timeout_s} s on: {", ".join(missing)}')
+                                f'{self.shared.start_timeout_s} s; waited for: {"; ".join(self.waiting_for())}')
             return
         # Real time answers only the states that arrive (the newest, not every one), so a bounded
         # run ends when the stage's source has gone rather than after exactly N answers.
@@ -249,12 +288,20 @@ class ClockOwnerStage(LoopStage):
     def __init__(self, node_name: str, **node_kwargs: Any) -> None:
         super().__init__(node_name, **node_kwargs)
         self._last_tick_ns: int | None = None
+        self._gate_open = False
         self._start_deadline_ns = self.steady_ns() + int(self.shared.start_timeout_s * 1e9)
         self._start_timer = self.steady_timer(0.005, self._try_start)
+
+    @property
+    def running(self) -> bool:
+        return self._gate_open
 
     def missing_peers(self) -> list[str]:
         """What is not matched yet, as readable items (empty when step 0 may start)."""
         raise NotImplementedError
+
+    def waiting_for(self) -> list[str]:
+        return self.missing_peers()
 
     def publish_step(self, stamp_ns: int) -> None:
         raise NotImplementedError
@@ -269,6 +316,7 @@ class ClockOwnerStage(LoopStage):
         missing = self.missing_peers()
         if not missing:
             self.destroy_timer(self._start_timer)
+            self._gate_open = True
             steps = self.step_count or 'unbounded'
             self.get_logger().info(f'peers matched; starting {steps} {self.shared.loop_mode} steps')
             if self.lock_step:
