@@ -36,6 +36,10 @@ MAX_STEP_FACTOR = 10.0
 PEER_CHECK_PERIOD_S = 0.1
 #: A stage still waiting for its first step after this long says what it waits for, s.
 WAIT_LOG_AFTER_S = 2.0
+#: Real time: a source that leaves more than this many steps (or this share of the run) early
+#: ended abnormally (the newest-sample inputs may miss the last few states of a normal run).
+EARLY_END_MARGIN_STEPS = 20
+EARLY_END_MARGIN = 0.05
 
 
 @dataclass
@@ -271,9 +275,18 @@ class ResponderStage(LoopStage):
                                 f'{self.shared.start_timeout_s} s; waited for: {"; ".join(self.waiting_for())}')
             return
         # Real time answers only the states that arrive (the newest, not every one), so a bounded
-        # run ends when the stage's source has gone rather than after exactly N answers.
+        # run ends when the stage's source has gone rather than after exactly N answers. A
+        # source that left well before the run's duration had passed (by the stamps it sent)
+        # ended abnormally: the run is not complete, and the exit code says so.
         if not self.lock_step and self.step_count is not None and trigger.get_publisher_count() == 0:
-            self.finish_run(why=f'{trigger.topic_name}: its publisher left')
+            last, first = self.held[self.TRIGGER].stamp_ns, self._first_stamp_ns
+            span_steps = 0 if last is None or first is None else (last - first) / self.dt_ns
+            expected = self.step_count - 1
+            if span_steps < expected - max(EARLY_END_MARGIN_STEPS, EARLY_END_MARGIN * expected):
+                self.finish_run(EXIT_FAILURE, f'{trigger.topic_name}: its publisher left after '
+                                f'{span_steps:.0f} of {expected} steps of the run')
+            else:
+                self.finish_run(why=f'{trigger.topic_name}: its publisher left')
 
 
 class ClockOwnerStage(LoopStage):

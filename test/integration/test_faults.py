@@ -1,0 +1,58 @@
+"""Fault injection with real node processes: what a stage does when a peer is missing or leaves.
+
+Each test is bounded (start timeouts of a few seconds, process-group timeouts) and asserts the
+exit code and the line that names the fault; none asserts a rate or a latency.
+"""
+
+from __future__ import annotations
+
+import signal
+import time
+from pathlib import Path
+
+import pytest
+
+from graph_fixtures import ProcessGroup, node_argv, short_scenario
+from suspension_ros.nodes.entry import EXIT_FAILURE
+
+pytestmark = pytest.mark.integration
+
+BOUND_S = 60.0
+
+
+@pytest.mark.parametrize('node', ['controller', 'actuator', 'road_generator'])
+@pytest.mark.parametrize('mode', ['lock_step', 'real_time'])
+def test_a_stage_started_alone_names_what_it_waited_for_and_exits_non_zero(node: str, mode: str, tmp_path: Path) -> None:
+    scenario = short_scenario(tmp_path / 'alone.yaml', {'/**': {'loop_mode': mode, 'start_timeout_s': 2.5}})
+    with ProcessGroup(tmp_path / 'logs') as group:
+        proc = group.start(node, node_argv(node, scenario))
+        codes = group.wait(BOUND_S, fail_fast=False)
+    assert codes[node] == EXIT_FAILURE
+    log = proc.stderr_text()
+    assert 'waiting for:' in log  # said once, while waiting
+    assert 'no step started within start_timeout_s = 2.5 s' in log
+    topic = '/controller/command' if node == 'actuator' else '/plant/state'
+    assert topic in log.split('no step started', 1)[1]
+    assert 'Traceback' not in log
+
+
+def test_real_time_plant_that_leaves_early_ends_its_answerers_with_an_error(tmp_path: Path) -> None:
+    """A bounded 20 s real-time run whose plant is stopped after ~2 s of its loop: road generator
+    and controller see plant/state's publisher leave long before the run's end and exit non-zero
+    naming it; the actuator does the same for the controller's command."""
+    scenario = short_scenario(tmp_path / 'rt.yaml', {'/**': {'loop_mode': 'real_time', 'duration_s': 20.0,
+                                                             'start_timeout_s': 15.0}})
+    with ProcessGroup(tmp_path / 'logs') as group:
+        answerers = {n: group.start(n, node_argv(n, scenario)) for n in ('road_generator', 'controller', 'actuator')}
+        plant = group.start('quarter_car_plant', node_argv('quarter_car_plant', scenario,
+                                                           args=['-p', 'min_state_subscribers:=2']), watch_stderr=True)
+        assert plant.wait_for_stderr('peers matched', 30.0), group.report('the plant never started')
+        time.sleep(2.0)
+        plant.popen.send_signal(signal.SIGTERM)
+        codes = group.wait(BOUND_S, fail_fast=False)
+    for name in ('road_generator', 'controller'):
+        assert codes[name] == EXIT_FAILURE, group.report(f'{name} exit code', codes)
+        log = answerers[name].stderr_text()
+        assert '/plant/state: its publisher left after' in log and 'of 19999 steps' in log
+    assert codes['actuator'] == EXIT_FAILURE, group.report('actuator exit code', codes)
+    assert '/controller/command: its publisher left after' in answerers['actuator'].stderr_text()
