@@ -155,7 +155,15 @@ def format_gid(gid: Sequence[int]) -> str:
     return data.hex()
 
 
-def _node_of(namespace: str, name: str) -> str:
+#: What rmw reports for an endpoint whose node it has not learnt yet (or a writer outside ROS).
+UNKNOWN_NODE_NAME = '_NODE_NAME_UNKNOWN_'
+
+
+def endpoint_node_name(namespace: str, name: str) -> str:
+    """The fully qualified name of an endpoint's node, as the graph reports it."""
+    if name == UNKNOWN_NODE_NAME:
+        # rmw knows the writer before the node that owns it (just discovered), or it is no ROS node.
+        return '(node not known yet)'
     return f'{namespace.rstrip("/")}/{name}'
 
 
@@ -184,7 +192,7 @@ class DuplicatePublisherCheck:
     def publishers(self, topic: str) -> list[tuple[str, str]]:
         """(fully qualified node name, GID text) of every publisher on ``topic`` (resolved), sorted."""
         infos = self.node.get_publishers_info_by_topic(topic)
-        return sorted((_node_of(i.node_namespace, i.node_name), format_gid(i.endpoint_gid)) for i in infos)
+        return sorted((endpoint_node_name(i.node_namespace, i.node_name), format_gid(i.endpoint_gid)) for i in infos)
 
     def __call__(self) -> list[str]:
         found = []
