@@ -13,6 +13,7 @@ give "no stamp shared by all topics".
 from __future__ import annotations
 
 import functools
+import sqlite3
 import struct
 from array import array
 from collections import deque
@@ -21,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag2 import ReaderError
 from rosbags.serde import SerdeError
@@ -39,6 +41,7 @@ from suspension_ros.bags.writer import (
 )
 from suspension_ros.core.closed_loop import NS_PER_S
 from suspension_ros.core.quarter_car import STANDARD_GRAVITY_M_S2
+from suspension_ros.core.scenario import yaml_error_text
 from suspension_ros.core.run_record import RunRecord
 
 #: Role -> contract topic. ``topics=`` overrides are keyed by role or by the default relative name.
@@ -181,10 +184,11 @@ def _decode(
     """
     try:
         message, was_padded = deserialize(rawdata, connection.msgtype)
-    except SerdeError as exc:
+    except Exception as exc:  # noqa: BLE001 - SerdeError, or struct/Unicode/Memory errors on damaged bytes
+        detail = ' '.join(str(exc).split()) or type(exc).__name__
         raise BagError(
             f'{path}: topic {connection.topic}: message logged at {logtime_ns} ns cannot be '
-            f'decoded as {connection.msgtype}: {exc}'
+            f'decoded as {connection.msgtype} (damaged or of another type): {detail}'
         ) from None
     stamp = message.header.stamp
     stamp_ns = int(stamp.sec) * NS_PER_S + int(stamp.nanosec)
@@ -381,34 +385,138 @@ def read_run_bag(
         reader.close()
 
 
+#: The command that rebuilds a bag whose recorder stopped before closing it.
+RECOVER_COMMAND = 'suspension-bag-recover'
+
+_STORAGE_SUFFIXES = ('.mcap', '.db3')
+
+
+def _recover_hint(path: Path) -> str:
+    return f'run {RECOVER_COMMAND} {path} to rebuild it'
+
+
+def _check_metadata(path: Path, metadata: Path) -> None:
+    """Raise a one-line BagError when a bag's metadata.yaml cannot be what rosbags expects."""
+    fix = _recover_hint(path) + ' from its storage file'
+    if metadata.is_dir():
+        raise BagError(f'{path}: {metadata.name} is a directory, not the bag metadata file; {fix}')
+    try:
+        data = metadata.read_bytes()
+    except OSError as exc:
+        raise BagError(f'{path}: cannot read {metadata.name}: {exc.strerror or exc}') from None
+    if not data.strip():
+        raise BagError(f'{path}: {metadata.name} is empty (the recorder did not finish it); {fix}')
+    if b'\0' in data:
+        raise BagError(f'{path}: {metadata.name} is binary, not YAML text (a damaged copy?); {fix}')
+    try:
+        doc = yaml.safe_load(data.decode('utf-8'))
+    except UnicodeDecodeError as exc:
+        raise BagError(f'{path}: {metadata.name} is not UTF-8 text (byte offset {exc.start}); {fix}') from None
+    except yaml.YAMLError as exc:
+        raise BagError(f'{path}: {metadata.name} is not valid YAML: {yaml_error_text(exc)}; {fix}') from None
+    info = doc.get('rosbag2_bagfile_information') if isinstance(doc, dict) else None
+    if not isinstance(info, dict):
+        got = 'nothing but comments' if doc is None else f'a {type(doc).__name__}'
+        raise BagError(
+            f'{path}: {metadata.name} holds {got}, not a rosbag2_bagfile_information mapping; {fix}'
+        )
+
+
 def _check_bag_path(path: Path) -> None:
-    """Raise a BagError that says what to do when ``path`` is not a bag."""
+    """Raise a one-line BagError that says what to do when ``path`` is not a bag.
+
+    Checked here, before rosbags sees the bag: an empty or foreign directory, a directory whose
+    metadata.yaml is missing (the recorder did not close the bag) or damaged, a file that is no
+    storage file (or is empty), the metadata.yaml given instead of its folder.
+    """
     if not path.exists():
         raise BagError(f'{path}: no such bag (file or directory)')
-    if path.is_dir() and not (path / 'metadata.yaml').exists():
-        storage_files = sorted(p.name for p in path.iterdir() if p.suffix in ('.mcap', '.db3'))
-        hint = (
-            f' (a recording that did not close cleanly has none; if {path / storage_files[0]} is complete, '
-            'pass that file instead)'
-            if storage_files
-            else ''
+    if path.is_dir():
+        metadata = path / 'metadata.yaml'
+        storage_files = sorted(p.name for p in path.iterdir() if p.suffix in _STORAGE_SUFFIXES)
+        if metadata.exists():
+            _check_metadata(path, metadata)
+            return
+        if storage_files:
+            raise BagError(
+                f'{path}: no metadata.yaml in the bag folder (the recording did not close cleanly); '
+                f'{_recover_hint(path)}'
+            )
+        others = sorted(p.name for p in path.iterdir())
+        found = f'it holds {", ".join(others[:3])}{", ..." if len(others) > 3 else ""}' if others else 'it is empty'
+        raise BagError(
+            f'{path}: not a rosbag2 bag: no metadata.yaml and no .mcap or .db3 file ({found}); '
+            'give a bag folder or its storage file'
         )
-        raise BagError(f'{path}: not a rosbag2 bag (no metadata.yaml in the directory){hint}')
+    if path.name == 'metadata.yaml':
+        raise BagError(f'{path}: give the bag folder {path.parent}, not its metadata.yaml')
+    if path.suffix not in _STORAGE_SUFFIXES:
+        raise BagError(
+            f'{path}: not a rosbag2 bag: a storage file ends in .mcap or .db3; give the bag folder or its storage file'
+        )
+    if path.stat().st_size == 0:
+        raise BagError(f'{path}: not a readable rosbag2 bag: the storage file is empty (0 bytes)')
+
+
+def _open_problem(path: Path, exc: BaseException) -> str:
+    """What an exception of rosbags (or sqlite3, struct, ...) on opening says about the bag, one line."""
+    detail = ' '.join(str(exc.args[0] if exc.args else type(exc).__name__).split()).rstrip('.')
+    if 'end magic is invalid' in detail or 'summary' in detail.lower():
+        return (
+            'the MCAP file has no summary at its end (the recorder stopped before closing it, or the file '
+            f'was cut short); {_recover_hint(path)}'
+        )
+    if 'File magic is invalid' in detail:
+        return 'not an MCAP file (it does not start with the MCAP magic bytes); is it damaged or of another format?'
+    if 'seems to be empty' in detail:
+        return 'the storage file is empty (0 bytes): nothing was recorded in it'
+    if 'Cannot open database' in detail or isinstance(exc, sqlite3.Error):
+        return f'the sqlite3 storage is damaged or not a rosbag2 database ({detail})'
+    if 'files are missing' in detail:
+        return f'metadata.yaml names a storage file the folder does not hold ({detail}); was the bag copied without it?'
+    return f'{type(exc).__name__}: {detail}' if not isinstance(exc, (AnyReaderError, ReaderError)) else detail
 
 
 def _open_reader(path: Path) -> AnyReader:
-    """An opened AnyReader of a rosbag2 bag (the caller closes it)."""
+    """An opened AnyReader of a rosbag2 bag (the caller closes it).
+
+    Raises
+    ------
+    BagError
+        One line naming the bag and what is wrong; whatever rosbags (or the sqlite3 and MCAP
+        parsing below it) raises on damaged bytes ends up here.
+    """
     store = ts.typestore()
+    reader = AnyReader([path], default_typestore=store)
     try:
-        reader = AnyReader([path], default_typestore=store)
         reader.open()
-    except (AnyReaderError, ReaderError, TypesysError, OSError) as exc:
-        detail = str(exc.args[0]) if exc.args else type(exc).__name__
-        raise BagError(f'{path}: not a readable rosbag2 bag: {detail}') from None
+    except Exception as exc:  # noqa: BLE001 - damaged bytes raise any type in rosbags; all mean "unreadable"
+        raise BagError(f'{path}: not a readable rosbag2 bag: {_open_problem(path, exc)}') from None
     if not reader.is2:
         reader.close()
         raise BagError(f'{path}: a ROS 1 bag; only rosbag2 bags (MCAP or sqlite3) are read')
     return reader
+
+
+def _messages(path: Path, reader: AnyReader, connections: list[Any]) -> Iterator[tuple[Any, int, Any]]:
+    """``reader.messages(connections)``, with damage in the storage turned into one-line BagErrors."""
+    count, last_ns = 0, None
+    iterator = reader.messages(connections=connections)
+    while True:
+        try:
+            item = next(iterator)
+        except StopIteration:
+            return
+        except Exception as exc:  # noqa: BLE001 - as in _open_reader
+            detail = ' '.join(str(exc).split()) or type(exc).__name__
+            after = f'after {count} messages (last logged at {last_ns} ns)' if count else 'at the first message'
+            raise BagError(
+                f'{path}: the storage file is damaged: reading stopped {after}: {type(exc).__name__}: {detail}; '
+                'the messages after that point cannot be read (re-copy the bag from where it was recorded)'
+            ) from None
+        count += 1
+        last_ns = item[1]
+        yield item
 
 
 def _read(
@@ -437,7 +545,7 @@ def _read(
     # typestore for a bag that embeds none).
     deserialize = functools.partial(deserialize_cdr_tolerant, reader.typestore)
     padded = 0
-    for connection, logtime_ns, rawdata in reader.messages(connections=connections):
+    for connection, logtime_ns, rawdata in _messages(path, reader, connections):
         role = role_of[connection.topic]
         message, was_padded, stamp_ns, values = _decode(path, deserialize, connection, logtime_ns, rawdata, role)
         padded += was_padded
@@ -610,7 +718,7 @@ class RunBagStream:
             A message that cannot be decoded or does not follow the contract.
         """
         deserialize = functools.partial(deserialize_cdr_tolerant, self._reader.typestore)
-        for connection, logtime_ns, rawdata in self._reader.messages(connections=self._connections):
+        for connection, logtime_ns, rawdata in _messages(self.path, self._reader, self._connections):
             role = self._role_of[connection.topic]
             message, was_padded, stamp_ns, values = _decode(self.path, deserialize, connection, logtime_ns, rawdata, role)
             self.padded_messages += was_padded
@@ -628,7 +736,7 @@ class RunBagStream:
         uint32 nanosec) follows the 4-byte CDR encapsulation header; reading just those 8 bytes
         is several times faster than decoding the message (for loss accounting).
         """
-        for connection, logtime_ns, rawdata in self._reader.messages(connections=self._connections):
+        for connection, logtime_ns, rawdata in _messages(self.path, self._reader, self._connections):
             if len(rawdata) < 12:
                 raise BagError(
                     f'{self.path}: topic {connection.topic}: message logged at {logtime_ns} ns is {len(rawdata)} '

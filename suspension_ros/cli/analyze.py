@@ -36,6 +36,7 @@ from suspension_ros.bags import ROLES, read_run_bag
 from suspension_ros.bags.loss import LossCounter, TopicLoss, finish, has_loss
 from suspension_ros.bags.reader import ROLE_CHANNELS, STREAMED_FLOW_CHANNELS, RunBagStream, StreamJoiner, probe_join
 from suspension_ros.cli.analyze_output import FORMATS, AnalysisReport, render
+from suspension_ros.cli.failure import fail
 from suspension_ros.cli.table import MetricValue
 from suspension_ros.core.closed_loop import NS_PER_S
 from suspension_ros.core.errors import SuspensionError
@@ -527,8 +528,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 _note(f'{bag}: {note}')
             analyses[bag] = analysis
     except (SuspensionError, ValueError) as exc:
-        print(f'{PROG}: error: {exc}', file=sys.stderr)
-        return EXIT_USAGE
+        return fail(PROG, f'error: {exc}')
 
     gains: dict[str, dict[str, float]] | None = None
     if args.baseline is not None:
@@ -554,8 +554,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             for line in write_plots(analyses, args.plots, baseline=args.baseline, gains=gains):
                 _note(line)
         except OSError as exc:
-            print(f'{PROG}: error: cannot write plots to {args.plots}: {exc}', file=sys.stderr)
-            return EXIT_USAGE
+            return fail(PROG, f'error: {args.plots}: cannot write plots: {exc.strerror or exc}; choose another --plots folder')
 
     lossy = [bag for bag, a in analyses.items() if a.info.get('lockstep') and has_loss(a.loss)]
     if lossy:

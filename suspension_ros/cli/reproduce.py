@@ -15,11 +15,14 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from suspension_ros.cli.failure import fail
 from suspension_ros.core.errors import SuspensionError
 from suspension_ros.reproduction import seed000, seed001, seed002, seed003
 from suspension_ros.reproduction.report import format_report, summary_line
 from suspension_ros.reproduction.results import SeedResult
 from suspension_ros.reproduction.runner import GraphRunner, OfflineRunner, Runner
+
+PROG = 'suspension-reproduce'
 
 SEEDS: dict[str, Callable[[Runner], SeedResult]] = {
     '000': seed000.run,
@@ -30,7 +33,7 @@ SEEDS: dict[str, Callable[[Runner], SeedResult]] = {
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog='suspension-reproduce', description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
     parser.add_argument('--out', type=Path, help='Markdown file to write (default: print the report)')
     parser.add_argument(
         '--graph', action='store_true', help='also run every scenario through the node graph (lock-step)'
@@ -55,9 +58,21 @@ def _seeds(text: str) -> list[str]:
     return chosen
 
 
+def _check_out(out: Path | None) -> None:
+    """Refuse, before minutes of runs, an ``--out`` that cannot become a file."""
+    if out is None:
+        return
+    if out.is_dir():
+        raise SuspensionError(f'{out}: --out is a directory; give a Markdown file name, e.g. {out / "report.md"}')
+    blocker = next((p for p in out.parents if p.exists() and not p.is_dir()), None)
+    if blocker is not None:
+        raise SuspensionError(f'{out}: --out cannot be created: {blocker} is a file, not a directory')
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        _check_out(args.out)
         seeds = _seeds(args.seeds)
         offline = OfflineRunner()
         results = []
@@ -84,13 +99,15 @@ def main(argv: list[str] | None = None) -> int:
         command = shlex.join(['suspension-reproduce', *given])
         text = format_report(results, offline.log, graph_results, graph_log, command=command)
     except SuspensionError as exc:
-        print(f'suspension-reproduce: {exc}', file=sys.stderr)
-        return 2
+        return fail(PROG, exc)
     if args.out is None:
         sys.stdout.write(text)
     else:
-        args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(text)
+        try:
+            args.out.parent.mkdir(parents=True, exist_ok=True)
+            args.out.write_text(text)
+        except OSError as exc:
+            return fail(PROG, f'{args.out}: cannot write the report: {exc.strerror or exc}')
         print(f'wrote {args.out}', file=sys.stderr)
     if graph_results is not None:
         # Both printed: the graph equals the offline loop to round-off, so the numbers must agree.

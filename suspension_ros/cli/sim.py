@@ -2,6 +2,12 @@
 
 The loop is the one the node graph runs in lock-step (``core/closed_loop.py``); with ``--bag`` the
 run is written as a rosbag2 bag with the topics, types and stamps the graph publishes.
+
+Exit status: 0 on success; 2 on a user error (a scenario file that is missing, empty, binary, not
+UTF-8 or not a params mapping, a parameter out of range, a bag path that exists) and on a run that
+diverges (a state value becomes NaN or infinite: the line names the step, its time and the
+variable). The error is one line on stderr. An empty scenario (blank lines and comments only) is
+an error unless ``--defaults`` says the default parameters are meant.
 """
 
 from __future__ import annotations
@@ -12,21 +18,30 @@ import sys
 from pathlib import Path
 
 from suspension_ros.bags import write_run_bag
+from suspension_ros.cli.failure import EXIT_USAGE, fail
 from suspension_ros.cli.table import format_metrics_table
 from suspension_ros.core.closed_loop import simulate
 from suspension_ros.core.errors import SuspensionError
-from suspension_ros.core.scenario import load_scenario, scenario_to_yaml
+from suspension_ros.core.scenario import EmptyScenarioError, load_scenario, scenario_to_yaml
 from suspension_ros.metrics import ride_metrics
+
+
+PROG = 'suspension-sim'
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog='suspension-sim',
+        prog=PROG,
         description='Run a suspension scenario offline and print its ride, road-holding and travel metrics.',
     )
     parser.add_argument(
-        'scenario', type=Path, nargs='+',
+        'scenario', type=Path, nargs='*',
         help='scenario params file(s) (YAML, ROS 2 params-file format); later files win, as with several --params-file',
+    )
+    parser.add_argument(
+        '--defaults', action='store_true',
+        help='run the default parameters: allows no scenario file, and files without any node section '
+        '(empty or comments only), which are an error otherwise',
     )
     parser.add_argument('--duration', type=float, metavar='S', help='simulated seconds (default: duration_s)')
     parser.add_argument('--bag', type=Path, metavar='DIR', help='write the run to a new rosbag2 bag DIR')
@@ -43,8 +58,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if not args.scenario and not args.defaults:
+        return fail(PROG, 'no scenario file given; pass a params file (e.g. config/quarter_car_bump.yaml), '
+                    'or --defaults to run the default parameters')
     try:
-        scenario = load_scenario(args.scenario, overrides=args.param)
+        scenario = load_scenario(args.scenario or None, overrides=args.param, allow_empty=args.defaults)
         for warning in scenario.warnings:
             print(f'warning: {warning}', file=sys.stderr)
         if args.duration is not None and not args.duration >= scenario.shared.time_step_s:
@@ -60,9 +78,13 @@ def main(argv: list[str] | None = None) -> int:
                 scenario_yaml=scenario_to_yaml(scenario),
                 storage=args.storage,
             )
+    except EmptyScenarioError as exc:
+        return fail(PROG, f'{exc}; write at least one node section (node_name: with ros__parameters: under it), '
+                    'or add --defaults to run the default parameters on purpose')
     except SuspensionError as exc:
-        print(f'suspension-sim: {exc}', file=sys.stderr)
-        return 2
+        return fail(PROG, exc)
+    except OSError as exc:  # the bag folder: the writer names most cases itself
+        return fail(PROG, f'{exc.filename or args.bag}: cannot write: {exc.strerror or exc}', EXIT_USAGE)
     metrics = ride_metrics(record)
     if args.json:
         print(json.dumps({

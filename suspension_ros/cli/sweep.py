@@ -19,8 +19,10 @@ import numpy as np
 
 from suspension_ros.core import frequency_response as fr
 from suspension_ros.core.errors import SuspensionError
-from suspension_ros.core.scenario import Scenario, load_scenario
+from suspension_ros.cli.failure import fail
+from suspension_ros.core.scenario import EmptyScenarioError, Scenario, load_scenario
 
+PROG = 'suspension-sweep'
 CSV_NAME = 'transmissibility.csv'
 PNG_NAME = 'transmissibility.png'
 #: Road amplitude, m: the base excitation amplitude of seed 000, Table 1 (5e-3 m).
@@ -49,7 +51,7 @@ CSV_COLUMNS = (
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog='suspension-sweep',
+        prog=PROG,
         description=(
             'Transmissibility (body displacement / road, body acceleration / road) of a scenario\'s closed loop: '
             'its plant, actuator and controller, with the road replaced by sines (dwell) or one swept sine (chirp).'
@@ -325,7 +327,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         _check_args(args)
-        scenario = load_scenario(args.scenario, overrides=args.param)
+        scenario = load_scenario(args.scenario, overrides=args.param, allow_empty=False)
         for warning in scenario.warnings:
             print(f'warning: {warning}', file=sys.stderr)
         result = run_sweep(scenario, args)
@@ -336,12 +338,14 @@ def main(argv: list[str] | None = None) -> int:
             f'{args.scenario.name}: {scenario.controller.type}, {args.method}, road amplitude {args.amplitude:g} m'
         )
         write_plot(png_path, result, title)
+    except EmptyScenarioError as exc:
+        return fail(PROG, f'{exc}; a sweep needs the plant, actuator and controller of a scenario '
+                    '(e.g. config/quarter_car_bump.yaml)')
     except SuspensionError as exc:
-        print(f'suspension-sweep: {exc}', file=sys.stderr)
-        return 2
+        return fail(PROG, exc)
     except OSError as exc:
-        print(f'suspension-sweep: {args.out}: cannot write: {exc.strerror}', file=sys.stderr)
-        return 2
+        where = exc.filename or args.out
+        return fail(PROG, f'{where}: cannot write the sweep results: {exc.strerror or exc}; choose another --out folder')
     print(f'{args.scenario}: transmissibility of the {scenario.controller.type} loop, {args.method}')
     for note in result.notes:
         print(note)

@@ -119,6 +119,14 @@ class RecorderParams:
     topics: tuple[str, ...] = param(
         tuple(t.name for t in LOOP_TOPICS), '-', 'topics to record (relative names follow the namespace)'
     )
+    flush_interval_s: float = param(
+        1.0, 's', 'longest time recorded messages stay in memory: the bag is written to the file (MCAP chunk '
+        'closed, sqlite3 committed) at this interval, so a crash loses at most this much', min=0.01, max=3600.0,
+    )
+    flush_fsync: bool = param(
+        False, '-', 'also fsync the MCAP file at every flush, so a power loss loses at most flush_interval_s '
+        'too (sqlite3 syncs every commit itself)',
+    )
 
 
 @dataclass(frozen=True)
@@ -250,22 +258,104 @@ def parse_override(text: str) -> tuple[str | None, str, Any]:
     try:
         value = _load_yaml(raw) if raw.strip() else ''
     except yaml.YAMLError as exc:
-        raise ScenarioError(f'override {text!r}: value is not valid YAML: {exc}') from exc
+        raise ScenarioError(f'override {text!r}: value is not valid YAML: {yaml_error_text(exc)}') from None
     return (node or None), name, value
 
 
-def read_sections(path: Path) -> list[tuple[str, dict[str, Any]]]:
-    """The ``(section key, flat parameters)`` pairs of a params file, in file order."""
+class EmptyScenarioError(ScenarioError):
+    """A scenario file holds no node section (empty, blank or comments only).
+
+    Raised by :func:`load_scenario` unless ``allow_empty``; a command line tool says how to run
+    the defaults on purpose.
+    """
+
+
+def yaml_error_text(exc: yaml.YAMLError) -> str:
+    """One line for a PyYAML error: ``line L, column C: problem (context)``.
+
+    PyYAML's own text spans several lines (it quotes the offending line with a caret); a tool
+    that answers in one line needs just where and what.
+    """
+    if isinstance(exc, yaml.MarkedYAMLError):
+        mark = exc.problem_mark or exc.context_mark
+        where = f'line {mark.line + 1}, column {mark.column + 1}: ' if mark is not None else ''
+        problem = exc.problem or exc.context or type(exc).__name__
+        context = f' ({exc.context})' if exc.context and exc.problem else ''
+        return ' '.join(f'{where}{problem}{context}'.split())
+    if isinstance(exc, yaml.reader.ReaderError):
+        return f'character {exc.character!r} at offset {exc.position}: {exc.reason}'
+    return ' '.join(str(exc).split())
+
+
+def read_text_file(path: Path, what: str, suffix: str = '.yaml') -> str:
+    """The UTF-8 text of ``path``, or a one-line :class:`ScenarioError` that says what is wrong with it.
+
+    Parameters
+    ----------
+    path : Path
+        The file to read.
+    what : str
+        What the file should be, for the message (``'scenario'``, ``'README'``).
+    suffix : str
+        The usual file name ending, for the message (``'.yaml'``).
+
+    Raises
+    ------
+    ScenarioError
+        Missing, a directory, unreadable, binary (a NUL byte) or not UTF-8.
+    """
     try:
-        doc = _load_yaml(path.read_text())
+        data = path.read_bytes()
+    except FileNotFoundError:
+        raise ScenarioError(
+            f'{path}: no such file; check the {what} path (relative paths are from {Path.cwd()})'
+        ) from None
+    except IsADirectoryError:
+        inside = sorted(p.name for p in path.glob(f'*{suffix}'))[:3]
+        hint = f' (it holds {", ".join(inside)})' if inside else ''
+        raise ScenarioError(f'{path}: is a directory, not a {what} file; give one {suffix} file{hint}') from None
     except OSError as exc:
-        raise ScenarioError(f'{path}: cannot read scenario: {exc.strerror}') from exc
+        raise ScenarioError(f'{path}: cannot read {what}: {exc.strerror or exc}') from None
+    nul = data.find(b'\0')
+    if nul >= 0:
+        raise ScenarioError(
+            f'{path}: a binary file (NUL byte at offset {nul}), not UTF-8 text; give the {what} ({suffix}) file'
+        )
+    try:
+        return data.decode('utf-8')
+    except UnicodeDecodeError as exc:
+        line = data.count(b'\n', 0, exc.start) + 1
+        raise ScenarioError(
+            f'{path}: not UTF-8 text (byte 0x{data[exc.start]:02x} at offset {exc.start}, line {line}); '
+            f'save the {what} as UTF-8'
+        ) from None
+
+
+def read_sections(path: Path) -> list[tuple[str, dict[str, Any]]]:
+    """The ``(section key, flat parameters)`` pairs of a params file, in file order.
+
+    An empty file (or one of blank lines and comments only) gives no sections.
+
+    Raises
+    ------
+    ScenarioError
+        Missing, unreadable, binary or non-UTF-8 file, invalid YAML, or a structure that is not
+        ``node: ros__parameters: {name: value}``; one line naming the file.
+    """
+    text = read_text_file(path, 'scenario')
+    try:
+        doc = _load_yaml(text)
     except yaml.YAMLError as exc:
-        raise ScenarioError(f'{path}: not valid YAML: {exc}') from exc
+        raise ScenarioError(f'{path}: not valid YAML: {yaml_error_text(exc)}') from None
+    except RecursionError:
+        raise ScenarioError(f'{path}: not a params file: nested too deeply') from None
     if doc is None:
         return []
     if not isinstance(doc, dict):
-        raise ScenarioError(f'{path}: expected a mapping of node names to ros__parameters, got {type(doc).__name__}')
+        raise ScenarioError(
+            f'{path}: expected a mapping of node names to ros__parameters, got {type(doc).__name__} '
+            '(a params file starts with "node_name:" or "/**:" at the left margin)'
+        )
     sections = []
     for key, body in doc.items():
         if not isinstance(body, dict) or 'ros__parameters' not in body:
@@ -284,6 +374,8 @@ def load_scenario(
     path: str | Path | Sequence[str | Path] | None = None,
     overrides: Iterable[str] = (),
     namespace: str = '/',
+    *,
+    allow_empty: bool = True,
 ) -> Scenario:
     """Read, validate and build a scenario.
 
@@ -296,17 +388,26 @@ def load_scenario(
         ``[node:]name:=value`` items applied after the file, in order (they win).
     namespace : str
         Namespace the nodes would run in (``/front_left``); selects which sections apply.
+    allow_empty : bool
+        Whether a file without any node section (empty, comments only) is accepted; False raises
+        :class:`EmptyScenarioError` for it.
 
     Raises
     ------
     ScenarioError
-        Unreadable file or wrong structure.
+        Unreadable file or wrong structure (:class:`EmptyScenarioError`: an empty file and
+        ``allow_empty`` False).
     ParameterError
         A value of the wrong type or out of range; the message names file, node, key, range, unit.
     """
     paths = [] if path is None else [Path(path)] if isinstance(path, (str, Path)) else [Path(p) for p in path]
     source = ' + '.join(str(p) for p in paths) or '<defaults>'
-    sections = [(key, params, str(p)) for p in paths for key, params in read_sections(p)]
+    sections = []
+    for p in paths:
+        found = read_sections(p)
+        if not found and not allow_empty:
+            raise EmptyScenarioError(f'{p}: empty scenario: no node section, only blank lines or comments')
+        sections += [(key, params, str(p)) for key, params in found]
     ns = '/' + namespace.strip('/') if namespace.strip('/') else ''
     warnings: list[str] = []
     effective: dict[str, dict[str, tuple[Any, str]]] = {node: {} for node in NODE_PARAMS}
