@@ -32,6 +32,7 @@ setup(
             'suspension-launch = suspension_ros.cli.launch:main',
             'suspension-benchmark = suspension_ros.cli.benchmark:main',
             'suspension-reproduce = suspension_ros.cli.reproduce:main',
+            'suspension-bag-recover = suspension_ros.cli.bag_recover:main',
             'road_generator = suspension_ros.nodes.road_generator:main',
             'quarter_car_plant = suspension_ros.nodes.quarter_car_plant:main',
             'actuator = suspension_ros.nodes.actuator:main',

@@ -6,14 +6,22 @@ time of a message equals its header stamp, so writing the same run twice gives t
 Every connection embeds its message definition and RIHS01 type hash, as ``ros2 bag record``
 does, so ``ros2 bag play``, Foxglove and any rosbags reader can decode the bag without our code.
 
-The node-graph recorder writes raw CDR it receives; it uses :func:`open_bag_writer` and
-:func:`add_loop_connections` for the same bag layout without a deserialise/serialise round trip.
+The node-graph recorder writes raw CDR it receives through :class:`DurableBagWriter`: the same
+bag layout without a deserialise/serialise round trip, written to the file at a bounded interval
+so that a crash loses at most that interval, and closed after the last complete chunk when the
+disk fills (``docs/recorder_recovery.md``).
 """
 
 from __future__ import annotations
 
+import errno
+import os
 import shutil
+import sqlite3
+import time
+from collections import defaultdict
 from collections.abc import Mapping, Sequence
+from io import BytesIO
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
@@ -21,6 +29,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from rosbags.interfaces import Connection, Qos
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
+from rosbags.rosbag2.storage_mcap import McapWriter, PendingChunk, write_record, write_string, write_uint32
+from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 
 from suspension_ros import contract
 from suspension_ros.bags import typestore as ts
@@ -190,7 +200,7 @@ class RunBagWriter:
     -----
     Leaving the ``with`` block through an exception (Ctrl-C included) still closes the bag, so
     the rows written so far stay readable: the rosbags writer is not crash-safe, closing is what
-    writes the MCAP footer and metadata.yaml (DESIGN.md section 6).
+    writes the MCAP footer and metadata.yaml (the recorder uses :class:`DurableBagWriter`).
     """
 
     def __init__(
@@ -472,3 +482,405 @@ def write_run_bag(
         raise
     writer.close()
     return path
+
+
+# -- the recorder's writer: bounded loss on a crash, a clean end on a write error -----------------
+
+#: Name of the MCAP Metadata record in which :class:`DurableBagWriter` keeps custom_data early, so
+#: that a bag recovered after a crash still knows its gravity and scenario (metadata.yaml, which
+#: normally carries them, is only written when the bag is closed).
+CUSTOM_DATA_RECORD = 'suspension_ros.custom_data'
+#: The MCAP opcode of a Metadata record.
+_MCAP_METADATA_OP = 0x0C
+#: Bytes :class:`_CheckedFile` collects before it writes them to the file.
+_FILE_BUFFER_BYTES = 1 << 16
+#: Default of ``flush_interval_s``, s.
+DEFAULT_FLUSH_INTERVAL_S = 1.0
+
+
+class BagWriteError(BagError):
+    """Writing a bag failed: full disk, file size limit, I/O error (the message names bag and error)."""
+
+    def __init__(self, message: str, errno_code: int | None = None) -> None:
+        super().__init__(message)
+        self.errno = errno_code
+
+
+def _describe(exc: BaseException) -> tuple[str, int | None]:
+    """``('No space left on device [ENOSPC]', 28)`` for an OSError, the text of an sqlite3 error."""
+    if isinstance(exc, OSError) and exc.errno is not None:
+        name = errno.errorcode.get(exc.errno, str(exc.errno))
+        return f'{exc.strerror or os.strerror(exc.errno)} [{name}]', exc.errno
+    return str(exc) or type(exc).__name__, None
+
+
+class _CheckedFile:
+    """The file under rosbags' MCAP writer: short writes retried, errors raised, every byte accounted for.
+
+    rosbags writes through a ``BufferedWriter``, which after a failed write holds an unknown part
+    of its buffer and writes it again on close. After a write error the recorder must know exactly
+    which bytes reached the file, to cut it back to the last complete chunk; this class knows
+    (:attr:`written`), and writes nothing after :meth:`cut` that it was not asked to write again.
+    It provides what ``McapWriter`` uses of its file: ``write``, ``tell``, ``close``.
+    """
+
+    def __init__(self, fd: int) -> None:
+        self._fd = fd
+        #: Bytes that reached the OS (the file's size as far as this writer knows), bytes.
+        self.written = os.lseek(fd, 0, os.SEEK_END)
+        self._buffer = bytearray()
+
+    def write(self, data: bytes | bytearray | memoryview) -> int:
+        size = len(data)
+        if len(self._buffer) + size > _FILE_BUFFER_BYTES:
+            self.flush()
+            if size > _FILE_BUFFER_BYTES:  # a chunk: written straight from rosbags' buffer
+                self._write_all(memoryview(data))
+                return size
+        self._buffer += data
+        return size
+
+    def tell(self) -> int:
+        return self.written + len(self._buffer)
+
+    def _write_all(self, view: memoryview) -> None:
+        done = 0
+        try:
+            while done < len(view):
+                count = os.write(self._fd, view[done:])
+                if count == 0:  # not seen on Linux, but would loop for ever
+                    raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+                done += count
+        finally:
+            self.written += done
+
+    def flush(self) -> None:
+        """Write what is buffered to the OS; on an error, what was written stays counted."""
+        if not self._buffer:
+            return
+        view = memoryview(self._buffer)
+        before = self.written
+        try:
+            self._write_all(view)
+        finally:
+            view.release()
+            del self._buffer[: self.written - before]
+
+    def fsync(self) -> None:
+        os.fsync(self._fd)
+
+    def cut(self, offset: int) -> None:
+        """Drop what is buffered and shorten the file to ``offset`` bytes (a size it had)."""
+        self._buffer.clear()
+        os.ftruncate(self._fd, offset)
+        os.lseek(self._fd, offset, os.SEEK_SET)
+        self.written = offset
+
+    def close(self) -> None:
+        """Flush, then close; a failed flush leaves the file open (for :meth:`cut` and a retry)."""
+        if self._fd < 0:
+            return
+        self.flush()
+        self.release()
+
+    def release(self) -> None:
+        """Close without writing what is buffered."""
+        if self._fd >= 0:
+            self._buffer.clear()
+            os.close(self._fd)
+            self._fd = -1
+
+
+class DurableBagWriter:
+    """A rosbags writer that reaches the disk at a bounded interval and ends cleanly on a write error.
+
+    rosbags keeps up to 1 MiB of messages (one MCAP chunk) in memory and writes the index, footer
+    and metadata.yaml only when closed: a killed recorder left a bag no reader opens and lost the
+    last chunk. This writer
+
+    - closes the pending chunk and hands the file to the OS every ``flush_interval_s`` (through
+      :meth:`flush_if_due`, called from the recorder's poll) and, with ``fsync``, syncs it to the
+      disk; sqlite3 bags commit instead (SQLite syncs every commit itself). After a SIGKILL at most
+      the last interval is lost, and ``suspension-bag-recover`` (:mod:`suspension_ros.bags.recover`)
+      rebuilds a complete bag from the file;
+    - keeps custom_data in an MCAP Metadata record (:data:`CUSTOM_DATA_RECORD`) as soon as it is
+      set, so a recovered bag keeps it too;
+    - on a write error (ENOSPC, EFBIG, EIO) raises :class:`BagWriteError` and, when closed, cuts the
+      file back to the end of the last complete chunk and closes the bag there (index, footer,
+      metadata.yaml, if the disk has room for them; otherwise the file ends at that chunk and
+      ``suspension-bag-recover`` reads it). :attr:`kept` says what the bag holds then.
+
+    The rosbags internals used (``McapWriter.chunk`` / ``close_chunk`` / ``chunks`` /
+    ``channel_stats`` / ``bio``, ``Sqlite3Writer.conn``) are used here only: rosbags has no public
+    call that closes a chunk early, and none that rolls a failed write back.
+
+    Parameters
+    ----------
+    path : str or Path
+        Bag directory to create; must not exist.
+    storage : str
+        ``'mcap'`` (default) or ``'sqlite3'``.
+    flush_interval_s : float
+        Longest time a written message stays in memory, s (> 0).
+    fsync : bool
+        Also ``fsync`` the MCAP file at each flush (survives power loss, costs a disk sync).
+    custom_data : mapping of str to str, optional
+        Initial custom_data.
+
+    Raises
+    ------
+    BagError
+        As :func:`open_bag_writer`; or this rosbags release lacks the internals named above.
+    """
+
+    def __init__(
+        self,
+        path: str | Path,
+        *,
+        storage: str = 'mcap',
+        flush_interval_s: float = DEFAULT_FLUSH_INTERVAL_S,
+        fsync: bool = False,
+        custom_data: Mapping[str, str] | None = None,
+    ) -> None:
+        if not flush_interval_s > 0:
+            raise BagError(f'{path}: flush_interval_s must be > 0 s, got {flush_interval_s!r}')
+        self.path = Path(path)
+        self.storage = storage
+        self.flush_interval_s = float(flush_interval_s)
+        self.fsync = bool(fsync)
+        self._writer = open_bag_writer(self.path, storage=storage, custom_data=custom_data)
+        #: The first write error, or None.
+        self.failure: BagWriteError | None = None
+        #: After :meth:`close`: what the bag holds, one phrase (``'closed'`` when all is well).
+        self.outcome = ''
+        self.flushes = 0
+        self._closed = False
+        self._custom_dirty = bool(custom_data)
+        self._interval_ns = int(self.flush_interval_s * 1e9)
+        self._next_flush_ns = time.monotonic_ns() + self._interval_ns
+        self._mcap: McapWriter | None = None
+        self._sqlite: Sqlite3Writer | None = None
+        self._file: _CheckedFile | None = None
+        storage_writer = self._writer.storage
+        try:
+            if isinstance(storage_writer, McapWriter):
+                self._mcap = storage_writer
+                for name in ('chunk', 'chunks', 'close_chunk', 'channel_stats', 'message_start_time'):
+                    getattr(storage_writer, name)
+                bio = storage_writer.bio
+                bio.flush()
+                self._file = _CheckedFile(os.dup(bio.fileno()))
+                bio.close()
+                storage_writer.bio = self._file  # type: ignore[assignment]
+            elif isinstance(storage_writer, Sqlite3Writer):
+                self._sqlite = storage_writer
+                storage_writer.conn.commit()
+            else:
+                raise AttributeError(type(storage_writer).__name__)
+        except AttributeError as exc:
+            self._writer.abort()
+            raise BagError(
+                f'{self.path}: this rosbags release ({exc}) does not have the writer internals the recorder '
+                'flushes through; install the version in constraints.txt'
+            ) from None
+        except OSError as exc:
+            self._writer.abort()
+            raise BagError(f'{self.path}: cannot create bag: {_describe(exc)[0]}') from None
+        self._good = self._snapshot()
+
+    # -- the bag's content ---------------------------------------------------------------------
+
+    def add_connection(
+        self, topic: str, msgtype: str, *, offered_qos_profiles: Sequence[Qos] = ()
+    ) -> Connection:
+        """Add a CDR connection (as :func:`add_topic_connection`), before its first message."""
+        return add_topic_connection(self._writer, topic, msgtype, offered_qos_profiles=offered_qos_profiles)
+
+    def set_custom_data(self, key: str, value: str) -> None:
+        """Set one custom_data entry; reaches the file at the next flush."""
+        if self._writer.custom_data.get(key) != value:
+            self._writer.set_custom_data(key, value)
+            self._custom_dirty = True
+
+    def write(self, connection: Connection, timestamp_ns: int, data: bytes | memoryview) -> None:
+        """Write one serialized message logged at ``timestamp_ns`` (ns).
+
+        Raises
+        ------
+        BagWriteError
+            Writing failed now (rosbags wrote a full 1 MiB chunk) or before.
+        """
+        if self.failure is not None:
+            raise self.failure
+        mcap = self._mcap
+        chunks = len(mcap.chunks) if mcap is not None else 0
+        try:
+            self._writer.write(connection, timestamp_ns, data)
+        except (OSError, sqlite3.Error) as exc:
+            raise self._fail(exc) from None
+        if mcap is not None and len(mcap.chunks) != chunks:
+            # rosbags closed a full chunk itself: a complete chunk, so a new good point.
+            self._sync()
+
+    # -- flushing ------------------------------------------------------------------------------
+
+    def flush_if_due(self, now_ns: int | None = None) -> bool:
+        """:meth:`flush` when ``flush_interval_s`` has passed since the last one; True if it flushed.
+
+        Parameters
+        ----------
+        now_ns : int, optional
+            Monotonic time, ns (default: ``time.monotonic_ns()``).
+        """
+        now_ns = time.monotonic_ns() if now_ns is None else now_ns
+        if now_ns < self._next_flush_ns or self.failure is not None or self._closed:
+            return False
+        self.flush()
+        self._next_flush_ns = now_ns + self._interval_ns
+        return True
+
+    def flush(self) -> None:
+        """Close the pending chunk (sqlite3: commit) and hand everything to the OS.
+
+        Raises
+        ------
+        BagWriteError
+            Writing failed (now or before).
+        """
+        if self.failure is not None:
+            raise self.failure
+        mcap = self._mcap
+        try:
+            if mcap is not None:
+                if mcap.chunk.msgs:  # schemas and channels alone wait for the first message
+                    mcap.close_chunk()
+                if self._custom_dirty:
+                    self._write_custom_record()
+            self._sync()
+        except (OSError, sqlite3.Error) as exc:
+            raise self._fail(exc) from None
+        self.flushes += 1
+
+    def _write_custom_record(self) -> None:
+        """custom_data as an MCAP Metadata record, between two chunks (read back by recovery)."""
+        assert self._file is not None
+        body = BytesIO()
+        write_string(body, CUSTOM_DATA_RECORD)
+        entries = BytesIO()
+        for key, value in sorted(self._writer.custom_data.items()):
+            write_string(entries, key)
+            write_string(entries, value)
+        write_uint32(body, entries.tell())
+        body.write(entries.getbuffer())
+        write_record(self._file, _MCAP_METADATA_OP, body)  # type: ignore[arg-type]
+        self._custom_dirty = False
+
+    def _sync(self) -> None:
+        if self._file is not None:
+            self._file.flush()
+            if self.fsync:
+                self._file.fsync()
+        elif self._sqlite is not None:
+            self._sqlite.conn.commit()
+        self._good = self._snapshot()
+
+    def _snapshot(self) -> dict[str, Any]:
+        """What the bag holds at a good point (everything written reached the OS)."""
+        writer = self._writer
+        state: dict[str, Any] = {
+            'counts': dict(writer.counts), 'min': writer.min_timestamp, 'max': writer.max_timestamp,
+        }
+        if self._mcap is not None and self._file is not None:
+            state.update(
+                offset=self._file.written, chunks=len(self._mcap.chunks), stats=dict(self._mcap.channel_stats),
+                start=self._mcap.message_start_time, end=self._mcap.message_end_time,
+            )
+        return state
+
+    # -- errors and closing --------------------------------------------------------------------
+
+    @property
+    def kept(self) -> int:
+        """Messages in the bag as of the last good point (all written ones unless writing failed)."""
+        return sum(self._good['counts'].values())
+
+    @property
+    def kept_until_ns(self) -> int | None:
+        """Log time of the last message the bag keeps, ns (None: none)."""
+        return self._good['max'] if self.kept else None
+
+    def _fail(self, exc: BaseException) -> BagWriteError:
+        text, code = _describe(exc)
+        if self.failure is None:
+            self.failure = BagWriteError(f'{self.path}: writing the bag failed: {text}', code)
+        return self.failure
+
+    def _roll_back(self) -> None:
+        """Put writer and file back to the last good point."""
+        good = self._good
+        writer = self._writer
+        writer.counts = dict(good['counts'])
+        writer.min_timestamp, writer.max_timestamp = good['min'], good['max']
+        if self._mcap is not None and self._file is not None:
+            mcap = self._mcap
+            del mcap.chunks[good['chunks']:]
+            mcap.channel_stats = dict(good['stats'])
+            mcap.message_start_time, mcap.message_end_time = good['start'], good['end']
+            mcap.chunk = PendingChunk(2**63 - 1, 0, BytesIO(), defaultdict(list))
+            self._file.cut(good['offset'])
+        elif self._sqlite is not None:
+            self._sqlite.conn.rollback()
+
+    def close(self) -> None:
+        """Write the index, footer and metadata.yaml; after a write error, at the last good point.
+
+        Never raises for a write error: :attr:`failure` holds it and :attr:`outcome` says what the
+        bag holds (:meth:`summary` gives both as one line). Idempotent.
+        """
+        if self._closed:
+            return
+        self._closed = True
+        if self.failure is None:
+            try:
+                self.flush()
+                self._writer.close()
+                self.outcome = 'closed'
+                return
+            except BagWriteError:
+                pass
+            except (OSError, sqlite3.Error) as exc:
+                self._fail(exc)
+        # A write failed: back to the last good point and close there, if the disk has room.
+        try:
+            if self._writer.storage is None:  # the index is written, metadata.yaml is not
+                self.outcome = 'the file is complete but metadata.yaml is missing; run suspension-bag-recover'
+                return
+            self._roll_back()
+            self._writer.close()
+            self.outcome = 'closed after the last complete chunk'
+        except (OSError, sqlite3.Error):
+            self.outcome = self._abandon()
+
+    def _abandon(self) -> str:
+        """No room even for the index: leave the file ending at the last complete chunk."""
+        try:
+            if self._file is not None:
+                self._file.cut(self._good['offset'])
+                self._file.release()
+            elif self._sqlite is not None:
+                self._sqlite.conn.rollback()
+                self._sqlite.conn.close()
+        except (OSError, sqlite3.Error):
+            pass
+        return 'no room for its index: the file ends at the last complete chunk; run suspension-bag-recover'
+
+    def summary(self) -> str:
+        """One line: the bag, and either its counts or the write error and what the bag kept."""
+        if self.failure is None:
+            return f'{self.path}: {self.outcome or "open"}, {self.kept} messages'
+        return f'{self.failure}; {self.outcome or "not closed yet"} ({self.kept} messages kept)'
+
+    def abort(self) -> None:
+        """Close without index (what is on disk stays; for errors before recording started)."""
+        self._closed = True
+        self._writer.abort()

@@ -10,6 +10,11 @@ message definition and type hash embedded, so ``ros2 bag``, Foxglove and ``rosba
   publishers leave before N messages arrived also ends then, with a warning, rather than hang.
 - SIGINT / SIGTERM close the bag cleanly (index, footer, ``metadata.yaml``); per-topic counts are
   logged at exit.
+- Crash safety: every ``flush_interval_s`` the pending MCAP chunk is closed and handed to the OS
+  (sqlite3: committed), so a SIGKILL or a power loss (with ``flush_fsync``) loses at most that
+  interval; ``suspension-bag-recover`` makes the file a complete bag again. A write error (full
+  disk, file size limit, I/O error) ends the recorder with one line naming the bag and the error,
+  the bag closed after its last complete chunk, exit code 3 (``docs/recorder_recovery.md``).
 - The parameters of the loop's nodes (same namespace) are fetched through their parameter
   services and stored in the bag's ``custom_data``: the effective scenario as a params file, the
   gravity and the static tire load, so analysis needs nothing but the bag.
@@ -33,12 +38,13 @@ from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import FluidPressure, Imu, JointState
 
-from suspension_ros.bags import CUSTOM_GRAVITY, CUSTOM_SCENARIO_YAML, CUSTOM_STATIC_TIRE_LOAD, add_topic_connection, open_bag_writer
+from suspension_ros.bags import CUSTOM_GRAVITY, CUSTOM_SCENARIO_YAML, CUSTOM_STATIC_TIRE_LOAD
+from suspension_ros.bags.writer import BagWriteError, DurableBagWriter
 from suspension_ros.contract import CLOCK, FLUID_PRESSURE_TYPE, LOOP_TOPICS, PLANT_STATE, pressure_topic
 from suspension_ros.core.scenario import RecorderParams, node_specs
 from suspension_ros.nodes.base import LoopNodeBase
 from suspension_ros.core.errors import ParameterError
-from suspension_ros.nodes.entry import run_node
+from suspension_ros.nodes.entry import EXIT_FAILURE, run_node
 from suspension_ros.nodes.executor import POLLED
 from suspension_ros.nodes.parameters import declare_group
 
@@ -98,7 +104,10 @@ class BagRecorderNode(LoopNodeBase):
         super().__init__('bag_recorder', **node_kwargs)
         self.params = declare_group(self, RecorderParams)
         path = Path(self.params.bag_path or time.strftime('bag_%Y%m%d_%H%M%S'))
-        self.writer = open_bag_writer(path, storage=self.params.storage)
+        self.writer = DurableBagWriter(
+            path, storage=self.params.storage, flush_interval_s=self.params.flush_interval_s,
+            fsync=self.params.flush_fsync,
+        )
         self.bag_path = path
         self._sub_qos = QoSProfile(
             history=self.qos.history, depth=max(self.qos.depth, _RECORDER_DEPTH),
@@ -163,17 +172,33 @@ class BagRecorderNode(LoopNodeBase):
 
         A recorder needs no low latency, and one executor wake per message (5000 a second) was
         most of its CPU; every POLL_PERIOD_S it works off its reliable queues instead (qos_depth
-        1000 = 1 s at 1 kHz, a hundred polls of margin).
+        1000 = 1 s at 1 kHz, a hundred polls of margin). Then, once per ``flush_interval_s``, the
+        bag's pending chunk goes to the file.
         """
+        if self.writer.failure is not None:
+            return
         for sub in self.subs:
             callback = sub.callback
             with sub.handle:
                 take = sub.handle.take_message
                 while (taken := take(sub.msg_type, True)) is not None:
                     callback(*taken)
+                    if self.writer.failure is not None:
+                        return
+        try:
+            self.writer.flush_if_due()
+        except BagWriteError:
+            self._write_failed()
+
+    def _write_failed(self) -> None:
+        """Stop recording after a write error; the bag is closed (and the line printed) on destroy."""
+        if not self.done:
+            self.finish(EXIT_FAILURE)
 
     def finish(self, exit_code: int = 0) -> None:
         self._poll()  # what arrived since the last poll
+        if self.writer.failure is not None:
+            exit_code = max(exit_code, EXIT_FAILURE)
         super().finish(exit_code)
 
     def _open_gate(self) -> None:
@@ -188,7 +213,7 @@ class BagRecorderNode(LoopNodeBase):
             self._subscribe(name, msgtype)
 
     def _callback_for(self, name: str, msgtype: str):  # noqa: ANN202 - rclpy callback
-        connection = add_topic_connection(self.writer, self.resolve_topic_name(name), msgtype)
+        connection = self.writer.add_connection(self.resolve_topic_name(name), msgtype)
         self.counts[connection.topic] = 0
         topic = connection.topic
         write = self.writer.write
@@ -200,7 +225,11 @@ class BagRecorderNode(LoopNodeBase):
             # Real time: when DDS received it (the system clock, like the node clock), not when it
             # was polled.
             stamp = cdr_stamp_ns(data) if lock_step else info['received_timestamp']
-            write(connection, stamp, data)
+            try:
+                write(connection, stamp, data)
+            except BagWriteError:
+                self._write_failed()
+                return
             self.counts[topic] += 1
             if self.step_count is not None and lock_step and self.counts[topic] >= self.step_count:
                 self._check_complete()
@@ -256,6 +285,8 @@ class BagRecorderNode(LoopNodeBase):
                 self.destroy_client(client)
             self._param_clients.clear()
             self._params_settled = True
+            # Into the bag now, not only at close: a bag recovered after a crash keeps them too.
+            self._write_custom_data()
             if self._recording_complete:
                 self.finish()
             return
@@ -298,9 +329,21 @@ class BagRecorderNode(LoopNodeBase):
     def destroy_node(self) -> None:
         self._write_custom_data()
         self.writer.close()
-        counts = ', '.join(f'{t}: {c}' for t, c in self.counts.items())
-        # stderr as well as the logger: after a signal the rclpy context may already be gone.
-        print(f'closed {self.bag_path}: {counts}', file=sys.stderr, flush=True)
+        # stderr, not the logger: after a signal the rclpy context may already be gone.
+        if self.writer.failure is not None:
+            # One line, no traceback: the bag, the error, what the bag kept.
+            until = self.writer.kept_until_ns
+            if until is not None and not self.lock_step:
+                kept_until = f', last message logged at {until / 1e9:.3f} s (system time)'
+            elif until is not None:
+                kept_until = f', up to t = {until / 1e9:.3f} s'
+            else:
+                kept_until = ''
+            print(f'bag_recorder: {self.writer.summary()}{kept_until}', file=sys.stderr, flush=True)
+            self.exit_code = max(self.exit_code, EXIT_FAILURE)
+        else:
+            counts = ', '.join(f'{t}: {c}' for t, c in self.counts.items())
+            print(f'closed {self.bag_path}: {counts}', file=sys.stderr, flush=True)
         super().destroy_node()
 
 
