@@ -20,7 +20,7 @@ from pathlib import Path
 from suspension_ros.bags import write_run_bag
 from suspension_ros.cli.failure import EXIT_USAGE, fail
 from suspension_ros.cli.table import format_metrics_table
-from suspension_ros.core.closed_loop import simulate
+from suspension_ros.core.closed_loop import simulate, stability_warning
 from suspension_ros.core.errors import SuspensionError
 from suspension_ros.core.scenario import EmptyScenarioError, load_scenario, scenario_to_yaml
 from suspension_ros.metrics import ride_metrics
@@ -63,8 +63,9 @@ def main(argv: list[str] | None = None) -> int:
                     'or --defaults to run the default parameters')
     try:
         scenario = load_scenario(args.scenario or None, overrides=args.param, allow_empty=args.defaults)
-        for warning in scenario.warnings:
-            print(f'warning: {warning}', file=sys.stderr)
+        for warning in (*scenario.warnings, stability_warning(scenario)):
+            if warning is not None:
+                print(f'warning: {warning}', file=sys.stderr)
         if args.duration is not None and not args.duration >= scenario.shared.time_step_s:
             raise SuspensionError(
                 f'--duration {args.duration!r}: must be at least one time step ({scenario.shared.time_step_s} s)'
