@@ -32,12 +32,20 @@ with ``F_spring`` linear, tabulated or a polytropic gas spring, ``F_damper`` lin
 Coulomb friction. Every element is zero at ``d = 0, v = 0``, so the static equilibrium stays at
 the origin. The choice is made once, at construction: the linear configuration (the default) runs
 the original linear expression, and only a nonlinear one pays for the element calls.
+
+Inputs are checked before they are integrated: a NaN or infinite ``dt``, road sample, road rate
+or actuator force raises :class:`~suspension_ros.core.errors.NonFiniteInput` and the state stays
+as it was (one NaN integrated once would stay in the state for ever; the caller treats the input
+as missing). A step whose finite inputs are so large that the new state would overflow raises
+:class:`~suspension_ros.core.errors.NonFiniteResult` and commits nothing. ``set_state`` refuses a
+non-finite state the same way.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from math import isfinite
 
 import numpy as np
 
@@ -49,7 +57,7 @@ from suspension_ros.core.elements.selection import (
     small_signal_coefficients,
 )
 from suspension_ros.core.elements.springs import static_pressure_pa
-from suspension_ros.core.errors import ParameterError
+from suspension_ros.core.errors import NonFiniteInput, NonFiniteResult, ParameterError
 from suspension_ros.core.parameters import param
 
 STANDARD_GRAVITY_M_S2 = 9.80665
@@ -265,7 +273,15 @@ class QuarterCar:
         return PlantState(*self._x)
 
     def set_state(self, state: PlantState) -> None:
-        """Overwrite the state (for tests and initial conditions)."""
+        """Overwrite the state (for tests and initial conditions); NonFiniteInput for a non-finite field."""
+        values = (
+            ('state.sprung_position_m', state.sprung_position_m),
+            ('state.sprung_velocity_m_s', state.sprung_velocity_m_s),
+            ('state.unsprung_position_m', state.unsprung_position_m),
+            ('state.unsprung_velocity_m_s', state.unsprung_velocity_m_s),
+        )
+        if not all(isfinite(v) for _, v in values):
+            raise NonFiniteInput.first_of('QuarterCar.set_state', values)
         self._x = (
             state.sprung_position_m,
             state.sprung_velocity_m_s,
@@ -335,11 +351,20 @@ class QuarterCar:
         )
 
     def step(self, dt_s: float, road_height_m: float, road_rate_m_s: float, actuator_force_n: float) -> PlantState:
-        """Integrate over ``dt_s`` with the given inputs held (see module docstring); new state."""
+        """Integrate over ``dt_s`` with the given inputs held (see module docstring); new state.
+
+        Raises NonFiniteInput (state unchanged) if ``dt_s`` (s), ``road_height_m`` (m),
+        ``road_rate_m_s`` (m/s) or ``actuator_force_n`` (N) is NaN or infinite, NonFiniteResult
+        (state unchanged) if the step would overflow the state.
+        """
+        zr, vr, fa = road_height_m, road_rate_m_s, actuator_force_n
+        if not (isfinite(fa) and isfinite(zr) and isfinite(vr) and isfinite(dt_s)):
+            raise NonFiniteInput.first_of('QuarterCar.step', (
+                ('dt_s', dt_s), ('road_height_m', zr), ('road_rate_m_s', vr), ('actuator_force_n', fa),
+            ))
         if not dt_s > 0.0:
             raise ParameterError(f'QuarterCar.step: dt_s = {dt_s!r} s, must be > 0')
         x = self._x
-        zr, vr, fa = road_height_m, road_rate_m_s, actuator_force_n
         h = dt_s
         k1 = self._derivative(x, zr, vr, fa)
         xm = tuple(xi + 0.5 * h * ki for xi, ki in zip(x, k1))
@@ -349,9 +374,16 @@ class QuarterCar:
         k3 = self._derivative(xm, zr_mid, vr, fa)
         xe = tuple(xi + h * ki for xi, ki in zip(x, k3))
         k4 = self._derivative(xe, zr + h * vr, vr, fa)
-        self._x = tuple(
+        new = tuple(
             xi + (h / 6.0) * (a + 2.0 * b + 2.0 * c + d) for xi, a, b, c, d in zip(x, k1, k2, k3, k4)
         )
+        zs, vs, zu, vu = new
+        if not (isfinite(zs) and isfinite(vs) and isfinite(zu) and isfinite(vu)):
+            # Finite inputs of absurd size (1e300 N) overflow RK4; keep the last finite state.
+            raise NonFiniteResult.first_of('QuarterCar.step', tuple(zip(
+                ('sprung_position_m', 'sprung_velocity_m_s', 'unsprung_position_m', 'unsprung_velocity_m_s'), new,
+            )))
+        self._x = new
         self._held_road = (zr, vr)
         self._held_force = fa
         self._held_since_s = h

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol
 
+from suspension_ros.core.errors import NonFiniteInput
 from suspension_ros.core.quarter_car import PlantState
 
 
@@ -39,6 +40,11 @@ class Actuator(Protocol):
     ``chambers`` names the pressure chambers the model reports (empty for force actuators and
     dampers); the actuator node creates one FluidPressure publisher per chamber from it.
 
+    ``step`` raises :class:`~suspension_ros.core.errors.NonFiniteInput` (and leaves the model's
+    state unchanged) when ``dt_s``, the demand or a state value the model uses is NaN or
+    infinite; the caller treats that input as missing. Each model checks only what it reads: the
+    ideal actuator ignores ``state``, so a NaN there is no error for it.
+
     ``state`` is the plant state at the start of the step (stroke and stroke rate for models
     whose force depends on them: dampers, gas springs, cylinders). A model whose force does not
     depend on it sets ``needs_state = False``; the actuator node then does not subscribe to the
@@ -53,3 +59,22 @@ class Actuator(Protocol):
 def needs_state(model: Actuator) -> bool:
     """Whether ``model``'s force depends on the plant state it is given."""
     return bool(getattr(model, 'needs_state', True))
+
+
+def input_error(where: str, dt_s: float, demand: float, state: PlantState | None = None) -> NonFiniteInput:
+    """The error naming the first non-finite input of an actuator step (the slow path of its check).
+
+    Tries ``dt_s``, the demand and the state fields in turn; when every field is finite but a
+    quantity derived from them overflowed (``1e308 - (-1e308)``), names the derived quantity.
+    """
+    inputs: tuple[tuple[str, float], ...] = (('dt_s', dt_s), ('demand_n', demand))
+    if state is not None:
+        inputs += (
+            ('state.sprung_position_m', state.sprung_position_m),
+            ('state.sprung_velocity_m_s', state.sprung_velocity_m_s),
+            ('state.unsprung_position_m', state.unsprung_position_m),
+            ('state.unsprung_velocity_m_s', state.unsprung_velocity_m_s),
+            ('state.deflection_m', state.deflection_m),
+            ('state.deflection_rate_m_s', state.deflection_rate_m_s),
+        )
+    return NonFiniteInput.first_of(where, inputs)

@@ -19,9 +19,16 @@ removes the error that leakage and a moving piston leave.
 
 The class knows nothing of hydraulics or pneumatics: the hydraulic cylinder uses it
 (``hydraulic.py``), and a pneumatic actuator can use the same class with its own gains.
+
+A NaN or infinite input raises :class:`~suspension_ros.core.errors.NonFiniteInput` and leaves the
+integrator unchanged: once NaN, I would stay NaN and so would every later opening.
 """
 
 from __future__ import annotations
+
+from math import isfinite
+
+from suspension_ros.core.errors import NonFiniteInput
 
 
 class ForceTracker:
@@ -60,8 +67,13 @@ class ForceTracker:
     def update(self, dt_s: float, demand_n: float, force_n: float, feedforward: float = 0.0) -> float:
         """One loop step: the valve opening for force error ``demand_n - force_n`` (N) over ``dt_s`` (s).
 
-        ``feedforward`` (-) is added to the PI output before the limit.
+        ``feedforward`` (-) is added to the PI output before the limit. Raises NonFiniteInput
+        (integrator unchanged) if ``dt_s``, ``demand_n``, ``force_n`` or ``feedforward`` is not finite.
         """
+        if not (isfinite(demand_n) and isfinite(force_n) and isfinite(feedforward) and isfinite(dt_s)):
+            raise NonFiniteInput.first_of('ForceTracker.update', (
+                ('dt_s', dt_s), ('demand_n', demand_n), ('force_n', force_n), ('feedforward', feedforward),
+            ))
         e = demand_n - force_n
         trial_integral = self._integral_n_s + e * dt_s
         u = feedforward + self.kp * e + self.ki * trial_integral

@@ -62,16 +62,24 @@ it a stroke rate v compresses the oil column at ``k_h v`` N/s, far faster than a
 for the spool can follow; ``valve`` mode takes the demand as the spool
 displacement in metres (seed 003's PID drives "the displacement X of the distribution valve"),
 normalised by ``hydraulic_spool_max_opening_m`` (seed 003: X_dn = 1 mm) and clipped to [-1, 1].
+
+Non-finite inputs: a NaN or infinite ``dt``, demand, stroke or stroke rate raises
+:class:`~suspension_ros.core.errors.NonFiniteInput` before anything is touched (the clip of the
+demand, the relief clip of the pressures and the PI all pass NaN through, so one NaN would stay
+in P_A, P_B and the integrator). Finite inputs so large that the pressures or spool would not be
+finite raise :class:`~suspension_ros.core.errors.NonFiniteResult` and commit nothing of the
+integration (the force loop's integrator and rate memory have taken this step's finite update).
 """
 
 from __future__ import annotations
 
 import math
+from math import isfinite
 from typing import TYPE_CHECKING
 
-from suspension_ros.core.actuators.base import ActuatorOutput
+from suspension_ros.core.actuators.base import ActuatorOutput, input_error
 from suspension_ros.core.actuators.force_tracking import ForceTracker
-from suspension_ros.core.errors import ParameterError
+from suspension_ros.core.errors import NonFiniteResult, ParameterError
 from suspension_ros.core.quarter_car import PlantState
 
 if TYPE_CHECKING:
@@ -253,14 +261,18 @@ class HydraulicCylinder:
             # tau + dt/2 ahead (rate extrapolated from the last step's change; the middle of the step).
             accel = (rate_m_s - self._last_rate_m_s) / dt_s if self._have_rate else 0.0
             ff = self.stroke_feedforward(rate_m_s + (self.tau_s + 0.5 * dt_s) * accel)
+        u = self.tracker.update(dt_s, demand, self._force_n, ff)
+        # Remember the rate only once the update went through, so a refused step changes nothing.
         self._last_rate_m_s, self._have_rate = rate_m_s, True
-        return self.tracker.update(dt_s, demand, self._force_n, ff)
+        return u
 
     def step(self, dt_s: float, demand_n: float, state: PlantState) -> ActuatorOutput:
         """Advance over ``dt_s`` (s) on ``demand_n`` (N in force mode, m of spool in valve mode) held.
 
         ``state`` gives the stroke x_k = z_s - z_u (m) and its rate (m/s), held over the step.
         Returns the force at the end of the step, chamber pressures (Pa, absolute) and the valve state.
+        Raises NonFiniteInput for a non-finite ``dt_s``, demand, stroke or stroke rate (nothing
+        changed), NonFiniteResult when the integration would overflow (see the module docstring).
         """
         if self.command_mode == 'force':
             lim = self.params.max_force_n
@@ -269,6 +281,9 @@ class HydraulicCylinder:
             demand = demand_n
         x0 = state.deflection_m
         v = state.deflection_rate_m_s
+        # The stroke and its rate catch a non-finite position or velocity (nan - x, inf - x).
+        if not (isfinite(demand_n) and isfinite(x0) and isfinite(v) and isfinite(dt_s)):
+            raise input_error('HydraulicCylinder.step', dt_s, demand_n, state)
         u = self.valve_command(dt_s, demand, v)
         self.command = u
         n = self.substeps(dt_s, x0, x0 + v * dt_s)
@@ -293,6 +308,10 @@ class HydraulicCylinder:
             # Ideal anti-cavitation / relief valves.
             pa = lo if pa < lo else (hi if pa > hi else pa)
             pb = lo if pb < lo else (hi if pb > hi else pb)
+        if not (isfinite(pa) and isfinite(pb) and isfinite(xv)):
+            # Commit nothing: the relief clip passes NaN, so a NaN pressure would never leave.
+            bad = next((n, x) for n, x in (('pressure_a_pa', pa), ('pressure_b_pa', pb), ('spool', xv)) if not isfinite(x))
+            raise NonFiniteResult('HydraulicCylinder.step', *bad)
         self.pressure_a_pa, self.pressure_b_pa, self.spool = pa, pb, xv
         self._force_n = self.force_from_pressures(pa, pb)
         qa, qb = self.valve_flows_m3_s(xv, pa, pb)

@@ -9,14 +9,19 @@ Per loop step the actuator advances over [t_k, t_k + dt] on the demand of step k
 returns the force at t_k + dt; the plant holds that force over the same interval. The lag is
 integrated exactly (exponential) where the rate limit is not active, so the result does not
 depend on dt beyond the hold itself; where the rate limit binds, the force moves by R_max dt.
+
+A NaN or infinite ``dt`` or demand raises :class:`~suspension_ros.core.errors.NonFiniteInput`
+before the force is touched: ``min``/``max`` pass NaN through, so an unchecked NaN demand would
+become the achieved force and stay there. An infinite demand would saturate cleanly, but it is
+refused as well: no working controller asks for it, so it is a fault to report, not a value to use.
 """
 
 from __future__ import annotations
 
-import math
+from math import exp, isfinite
 from typing import TYPE_CHECKING
 
-from suspension_ros.core.actuators.base import ActuatorOutput
+from suspension_ros.core.actuators.base import ActuatorOutput, input_error
 from suspension_ros.core.quarter_car import PlantState
 
 if TYPE_CHECKING:
@@ -41,13 +46,16 @@ class IdealActuator:
     def step(self, dt_s: float, demand_n: float, state: PlantState | None = None) -> ActuatorOutput:
         """Advance over ``dt_s`` with ``demand_n`` held; returns the force at the end of the step.
 
-        ``state`` is not used: an ideal force actuator does not depend on the stroke.
+        ``state`` is not used (an ideal force actuator does not depend on the stroke), so it is not
+        checked either. Raises NonFiniteInput (force unchanged) for a non-finite ``dt_s`` or demand.
         """
+        if not (isfinite(demand_n) and isfinite(dt_s)):
+            raise input_error('IdealActuator.step', dt_s, demand_n)
         p = self.params
         target = min(max(demand_n, -p.max_force_n), p.max_force_n)
         f = self._force_n
         if p.time_constant_s > 0.0:
-            lagged = target + (f - target) * math.exp(-dt_s / p.time_constant_s)
+            lagged = target + (f - target) * exp(-dt_s / p.time_constant_s)
         else:
             lagged = target
         max_move = p.max_force_rate_n_per_s * dt_s

@@ -50,18 +50,25 @@ that flow). The force held over the step is the force at its midpoint (mean of t
 start and end, stroke d0 + v0 dt / 2): a stroke-dependent force held from the start or the end
 of the step lags or leads the motion by half a step. Force and pressure are continuous in time
 (the mass is), so opening a valve never makes the force jump.
+
+Non-finite inputs: a NaN or infinite ``dt``, command, stroke or stroke rate raises
+:class:`~suspension_ros.core.errors.NonFiniteInput` before anything is touched (valve rule, delay
+line, air mass). Finite inputs so large that the air mass or force would overflow raise
+:class:`~suspension_ros.core.errors.NonFiniteResult`; the air mass and force are then left
+unchanged (the delay line and the on/off rule have taken this step's finite order).
 """
 
 from __future__ import annotations
 
 import math
 from bisect import bisect_right
+from math import isfinite
 from typing import TYPE_CHECKING, Sequence
 
-from suspension_ros.core.actuators.base import ActuatorOutput
+from suspension_ros.core.actuators.base import ActuatorOutput, input_error
 from suspension_ros.core.actuators.gas import Orifice
 from suspension_ros.core.actuators.valves import ForceRateOnOffRule, SolenoidDelay, proportional_opening
-from suspension_ros.core.errors import ParameterError, SuspensionError
+from suspension_ros.core.errors import NonFiniteResult, ParameterError, SuspensionError
 from suspension_ros.core.quarter_car import PlantState
 
 if TYPE_CHECKING:
@@ -256,9 +263,14 @@ class PneumaticActuator:
         mass flow (kg/s) in ``mass_flow`` mode; the reported demand is the desired force in
         ``force`` mode and the clipped opening or mass flow otherwise. Channels: ``valve_order``
         (this step's opening, before the delay), ``valve_opening`` (the delayed one acting now).
+        Raises NonFiniteInput for a non-finite ``dt_s``, command, stroke or stroke rate, and
+        NonFiniteResult when the mass or force would overflow (see the module docstring).
         """
         d0 = state.deflection_m
         v0 = state.deflection_rate_m_s
+        # The stroke and its rate catch a non-finite position or velocity (nan - x, inf - x).
+        if not (isfinite(demand_n) and isfinite(d0) and isfinite(v0) and isfinite(dt_s)):
+            raise input_error('PneumaticActuator.step', dt_s, demand_n, state)
         order = self._order(dt_s, demand_n, d0)
         applied = self.delay.step(dt_s, order)
         m_start = self._mass_kg
@@ -292,10 +304,15 @@ class PneumaticActuator:
                 if (mdot > 0.0 and m_new > limit >= m) or (mdot < 0.0 and m_new < limit <= m):
                     m_new = limit
             m = m_new
-        self._mass_kg = m
         d_mid = d0 + 0.5 * v0 * dt_s
         m_mid = 0.5 * (m_start + m)
-        self._force_n = self.force_at_n(m_mid, d_mid)
+        force = self.force_at_n(m_mid, d_mid)
+        if not (isfinite(m) and isfinite(force)):
+            # Commit nothing: a non-finite mass would stay in the state for ever.
+            bad = ('air_mass_kg', m) if not isfinite(m) else ('force_n', force)
+            raise NonFiniteResult('PneumaticActuator.step', *bad)
+        self._mass_kg = m
+        self._force_n = force
         pressure = self.pressure_pa(m_mid, d_mid)
         flow = (m - m_start) / dt_s
         return ActuatorOutput(

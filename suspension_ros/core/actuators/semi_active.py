@@ -25,15 +25,23 @@ used: the damper's force is bounded by ``c_max |v_rel|``.
 
 The plant keeps its own passive damper ``damping_n_s_per_m``; for a semi-active corner the
 scenario sets it to 0 (or to a small base value) so that this damper does the work.
+
+Passive state: c_min, the coefficient the damper starts at and the one a force demand of 0 gives
+(in ``damping_coefficient`` mode, a command of c_min itself); the fail-safe ramp
+(:mod:`suspension_ros.core.failsafe`) drives the command there.
+
+Inputs are checked before c is touched: a NaN ``dt``, command or relative velocity raises
+:class:`~suspension_ros.core.errors.NonFiniteInput` (the clip below passes NaN through, and
+``exp(-nan)`` is NaN, so c would be lost for good). The positions are not read, so not checked.
 """
 
 from __future__ import annotations
 
-import math
+from math import exp, isfinite
 from typing import TYPE_CHECKING
 
-from suspension_ros.core.actuators.base import ActuatorOutput
-from suspension_ros.core.errors import ParameterError
+from suspension_ros.core.actuators.base import ActuatorOutput, input_error
+from suspension_ros.core.errors import NonFiniteResult, ParameterError
 from suspension_ros.core.quarter_car import PlantState
 
 if TYPE_CHECKING:
@@ -79,10 +87,15 @@ class SemiActiveDamper:
         ``demand_n`` is a force (N) in ``force`` mode, a damping coefficient (N*s/m) in
         ``damping_coefficient`` mode. The reported demand is the force of the target
         coefficient, ``-c_target * v_rel``: what the damper aims for (as the ideal actuator
-        reports its saturated demand).
+        reports its saturated demand). Raises NonFiniteInput (c unchanged) for a non-finite
+        ``dt_s``, command or ``v_s - v_u``, NonFiniteResult (c unchanged) if ``-c v_rel`` overflows.
         """
         v_rel = state.sprung_velocity_m_s - state.unsprung_velocity_m_s
+        # v_rel catches a non-finite velocity (inf - x, nan - x) in one call.
+        if not (isfinite(demand_n) and isfinite(v_rel) and isfinite(dt_s)):
+            raise input_error('SemiActiveDamper.step', dt_s, demand_n, state)
         lo, hi = self._c_min, self._c_max
+        previous_target = self._c_target
         if self._force_mode:
             if v_rel > V_REL_HOLD_M_S or v_rel < -V_REL_HOLD_M_S:
                 c = -demand_n / v_rel
@@ -91,7 +104,13 @@ class SemiActiveDamper:
             self._c_target = lo if demand_n < lo else hi if demand_n > hi else demand_n
         target = self._c_target
         if self._tau > 0.0:
-            self._c = target + (self._c - target) * math.exp(-dt_s / self._tau)
+            c = target + (self._c - target) * exp(-dt_s / self._tau)
         else:
-            self._c = target
-        return ActuatorOutput(-self._c * v_rel, -target * v_rel)
+            c = target
+        force = -c * v_rel
+        if not isfinite(force):
+            # c_max * 1e308 m/s overflows: refuse the step rather than hand the plant an infinite force.
+            self._c_target = previous_target
+            raise NonFiniteResult('SemiActiveDamper.step', 'force_n', force)
+        self._c = c
+        return ActuatorOutput(force, -target * v_rel)
