@@ -20,7 +20,7 @@ from suspension_ros.contract import (
     ACTUATOR_STATE, CONTROLLER_COMMAND, PLANT_STATE, actuator_fields, command_from_fields, plant_state_from_fields,
     pressure_topic,
 )
-from suspension_ros.core.actuators import ActuatorParams, make_actuator, needs_state
+from suspension_ros.core.actuators import ActuatorParams, IdealActuator, make_actuator, needs_state
 from suspension_ros.core.quarter_car import PlantState
 from suspension_ros.nodes import messages
 from suspension_ros.nodes.entry import run_node
@@ -60,9 +60,16 @@ class ActuatorNode(ResponderStage):
             self.subscribe_until_started(PLANT_STATE, JointState)
         self.add_input('command', CONTROLLER_COMMAND, JointState, command, 0.0)
         self._no_state = PlantState(0.0, 0.0, 0.0, 0.0)
+        self._saturated = False
+        self.reports_saturation = isinstance(self.model, IdealActuator)
+
+    def saturated(self) -> bool:
+        return self._saturated
 
     def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
         out = self.model.step(h_s, inputs['command'], inputs.get('state', self._no_state))
+        # An ideal actuator reports the demand after its force limit: different means saturated.
+        self._saturated = self.reports_saturation and out.demand_n != inputs['command']
         self.pub.publish(messages.joint_state(actuator_fields(out), stamp_ns))
         for chamber, pressure in out.pressures_pa:
             self.pub_pressure[chamber].publish(messages.fluid_pressure(pressure, stamp_ns, chamber))

@@ -75,7 +75,7 @@ class LoopNodeBase(Node):
         publishers wait (bounded) for every reader to acknowledge before the process exits.
         """
         for pub in self.publishers:
-            if pub.topic_name.startswith(('/rosout', '/parameter_events')):
+            if pub.topic_name.startswith(('/rosout', '/parameter_events', '/diagnostics')):
                 continue
             if not pub.wait_for_all_acked(Duration(seconds=ACK_TIMEOUT_S)):
                 self.get_logger().warning(f'{pub.topic_name}: not every subscriber acknowledged the last messages')

@@ -22,9 +22,11 @@ from typing import Any, Callable
 
 from rclpy.subscription import Subscription
 
-from suspension_ros.contract import Topic
+from suspension_ros.contract import CLOCK, Topic
+from suspension_ros.core.health import DiagnosticsParams, LoopCounters, Status, assess
 from suspension_ros.core.scenario import NODE_PARAMS, SharedParams
 from suspension_ros.nodes.base import LoopNodeBase
+from suspension_ros.nodes.diagnostics import DiagnosticsPublisher, DuplicatePublisherCheck
 from suspension_ros.nodes.entry import EXIT_FAILURE
 from suspension_ros.nodes.parameters import declare_group
 from suspension_ros.nodes.qos import input_qos
@@ -86,6 +88,13 @@ class LoopStage(LoopNodeBase):
         self._said_waiting = False
         self._gone: set[str] = set()
         self._watch = self.steady_timer(PEER_CHECK_PERIOD_S, self._check_peers)
+        self.diagnostics_params = self.groups[DiagnosticsParams]
+        self.counters = LoopCounters(self.diagnostics_params, self.dt_s)
+        self._duplicates: DuplicatePublisherCheck | None = None
+        self.diagnostics = DiagnosticsPublisher(
+            self, f'quarter_car{self.get_namespace().rstrip("/")}', self._diagnostic_status,
+            self.diagnostics_params.diagnostics_period_s,
+        )
 
     def add_input(
         self, name: str, topic: Topic, msg_type: type, decode: Callable[[bytes], tuple[int, Any]], initial: Any = None,
@@ -169,6 +178,43 @@ class LoopStage(LoopNodeBase):
     def check_peers(self) -> None:
         """Stage-specific checks, every PEER_CHECK_PERIOD_S."""
 
+    # -- health ----------------------------------------------------------------------------------
+    def duplicate_publishers(self) -> list[str]:
+        """Loop topics of this stage (inputs and outputs, not the global /clock) with more than one publisher."""
+        if self._duplicates is None:
+            outputs = [p.topic_name for p in self.publishers
+                       if not p.topic_name.startswith(('/rosout', '/parameter_events', '/diagnostics'))]
+            topics = [t for t in [s.topic_name for s in self.input_subs.values()] + outputs if t != CLOCK.name]
+            self._duplicates = DuplicatePublisherCheck(self, topics)
+        return self._duplicates()
+
+    #: Whether :meth:`saturated` means anything for this stage (diagnostics report it then).
+    reports_saturation = False
+
+    def saturated(self) -> bool:
+        """Whether the step just computed hit a limit (the actuator says so)."""
+        return False
+
+    def count_step(self, h_s: float | None) -> None:
+        """Diagnostics: one step, ``h_s`` the measured period (real time) or None."""
+        self.counters.step(h_s, self.saturated())
+
+    def _diagnostic_status(self, period_s: float) -> Status:
+        duplicates = self.duplicate_publishers()
+        if duplicates and self.lock_step and not self.done:
+            # Two plants in one namespace would interleave their steps: the run means nothing.
+            self.finish_run(EXIT_FAILURE, 'duplicate publishers: ' + '; '.join(duplicates))
+        now = self.steady_ns()
+        ages = {} if self.lock_step else {
+            name: None if h.received_ns is None else (now - h.received_ns) / 1e9 for name, h in self.held.items()
+        }
+        report = self.counters.report(
+            period_s, with_saturation=self.reports_saturation,
+            expected_rate_hz=None if self.lock_step else 1.0 / self.dt_s,
+            started=self.running, finished=self.done, input_ages_s=ages, duplicates=tuple(duplicates),
+        )
+        return assess(report, self.diagnostics_params)
+
     def real_time_input(self, name: str) -> None:
         """Real time: input ``name`` was just updated in :attr:`held`."""
 
@@ -192,6 +238,7 @@ class LoopStage(LoopNodeBase):
         line = f'finished: {self.k} steps' + (f' ({why})' if why else '')
         (self.get_logger().info if exit_code == 0 else self.get_logger().error)(line)
         self.finish(exit_code)
+        self.diagnostics.publish_now()  # the last report says how it ended
 
 
 class ResponderStage(LoopStage):
@@ -231,6 +278,7 @@ class ResponderStage(LoopStage):
             self._started = True
             self.started()
         self.respond(stamp_ns, stamp_ns / 1e9, inputs, self.dt_s)
+        self.count_step(None)
         self.k += 1
         if self.last_step(self.k - 1):
             self.finish_run()
@@ -259,6 +307,7 @@ class ResponderStage(LoopStage):
         if self._first_stamp_ns is None:
             self._first_stamp_ns = stamp
         self.respond(stamp, (stamp - self._first_stamp_ns) / 1e9, self.held_values(), h)
+        self.count_step(h)
         self.k += 1
         if self.last_step(self.k - 1):
             self.finish_run()
@@ -327,6 +376,11 @@ class ClockOwnerStage(LoopStage):
 
     def _try_start(self) -> None:
         missing = self.missing_peers()
+        duplicates = self.duplicate_publishers() if self.lock_step else []
+        if duplicates:
+            self.destroy_timer(self._start_timer)
+            self.finish_run(EXIT_FAILURE, 'duplicate publishers, not starting: ' + '; '.join(duplicates))
+            return
         if not missing:
             self.destroy_timer(self._start_timer)
             self._gate_open = True
@@ -343,6 +397,7 @@ class ClockOwnerStage(LoopStage):
 
     def lock_step_inputs(self, stamp_ns: int, inputs: dict[str, Any]) -> None:
         self.advance(inputs, self.dt_s)
+        self.count_step(None)
         self.k += 1
         if self.last_step(self.k - 1):
             self.finish_run()
@@ -353,14 +408,17 @@ class ClockOwnerStage(LoopStage):
         if self.done:
             return
         now = self.steady_ns()
+        h = None
         if self._last_tick_ns is not None:
             # Integrate over the time that really passed, so simulated time keeps up with the
             # wall clock when a tick is late.
-            self.advance(self.held_values(), self.measured_step_s(now, self._last_tick_ns))
+            h = self.measured_step_s(now, self._last_tick_ns)
+            self.advance(self.held_values(), h)
         self._last_tick_ns = now
         stamp = self.now_ns()
         self.publish_step(stamp)
         self.on_tick(now, stamp)
+        self.count_step(h)
         self.k += 1
         if self.last_step(self.k - 1):
             self.finish_run()

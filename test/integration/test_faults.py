@@ -56,3 +56,72 @@ def test_real_time_plant_that_leaves_early_ends_its_answerers_with_an_error(tmp_
         assert '/plant/state: its publisher left after' in log and 'of 19999 steps' in log
     assert codes['actuator'] == EXIT_FAILURE, group.report('actuator exit code', codes)
     assert '/controller/command: its publisher left after' in answerers['actuator'].stderr_text()
+
+
+def test_two_plants_with_one_name_in_lock_step_stop_the_run(tmp_path: Path) -> None:
+    """A second plant in the same namespace: detected as a duplicate publisher of plant/state
+    (told apart by endpoint GID) at the start gate or by the 1 Hz check: a plant that sees it ends
+    with exit 3 naming the topic, so two plants never interleave their steps."""
+    scenario = short_scenario(tmp_path / 'dup.yaml', {'/**': {'duration_s': 5.0, 'start_timeout_s': 15.0}})
+    with ProcessGroup(tmp_path / 'logs') as group:
+        for n in ('road_generator', 'controller', 'actuator'):
+            group.start(n, node_argv(n, scenario))
+        plants = [group.start(f'plant{i}', node_argv('quarter_car_plant', scenario, args=['-p', 'min_state_subscribers:=2']))
+                  for i in (1, 2)]
+        deadline = time.monotonic() + BOUND_S
+        while any(p.returncode is None for p in plants) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        codes = group.exit_codes()
+        group.stop_all()
+    refused = [p for p in plants if p.returncode == EXIT_FAILURE]
+    assert refused, group.report('no plant saw the duplicate', codes)
+    for p in refused:
+        assert 'duplicate publishers' in p.stderr_text() and '/plant/state: 2 publishers' in p.stderr_text()
+    # The other one either saw it too, or ran alone after the first had left (before its step 0).
+    for p in plants:
+        assert p.returncode in (0, EXIT_FAILURE), group.report('plant exit codes', codes)
+
+
+def test_every_loop_node_reports_on_diagnostics(tmp_path: Path) -> None:
+    """A real-time run of the four loop nodes: each publishes a DiagnosticArray on /diagnostics
+    with its status (name, level, the run_state and rate keys) while it runs."""
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.context import Context
+
+    from suspension_ros.nodes.diagnostics import DIAGNOSTICS_QOS, DIAGNOSTICS_TOPIC
+    from suspension_ros.nodes.executor import LeanExecutor
+
+    scenario = short_scenario(tmp_path / 'rt.yaml', {'/**': {'loop_mode': 'real_time', 'duration_s': 4.0,
+                                                             'start_timeout_s': 15.0}})
+    seen: dict[str, dict[str, str]] = {}
+    ctx = Context()
+    rclpy.init(args=[], context=ctx)
+    try:
+        listener = rclpy.create_node('diagnostics_listener', context=ctx)
+        listener.create_subscription(
+            DiagnosticArray, DIAGNOSTICS_TOPIC,
+            lambda msg: seen.update({s.name: {kv.key: kv.value for kv in s.values} | {'_level': str(s.level)}
+                                     for s in msg.status}),
+            DIAGNOSTICS_QOS)
+        executor = LeanExecutor(context=ctx)
+        executor.add_node(listener)
+        with ProcessGroup(tmp_path / 'logs') as group:
+            for n in ('road_generator', 'controller', 'actuator'):
+                group.start(n, node_argv(n, scenario))
+            group.start('quarter_car_plant', node_argv('quarter_car_plant', scenario, args=['-p', 'min_state_subscribers:=2']))
+            deadline = time.monotonic() + BOUND_S
+            while group.running() and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.05)
+            codes = group.wait(BOUND_S, fail_fast=False)
+        executor.shutdown()
+        listener.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+    assert all(c == 0 for c in codes.values()), codes
+    for node in ('quarter_car_plant', 'road_generator', 'controller', 'actuator'):
+        status = seen.get(f'{node}: loop')
+        assert status is not None, f'no /diagnostics status from {node}; seen: {sorted(seen)}'
+        assert 'rate_hz' in status and 'run_state' in status, status
+    assert 'input_age_s.force' in seen['quarter_car_plant: loop']
+    assert 'saturation_fraction' in seen['actuator: loop']
