@@ -188,7 +188,7 @@ class _McapScan:
     unknown_channel_messages: int = 0
 
 
-def _walk_mcap(buf: memoryview, scan: _McapScan, on_message: Callable[[int, int, memoryview], None] | None) -> None:
+def _walk_mcap(buf: mmap.mmap | bytes, scan: _McapScan, on_message: Callable[[int, int, memoryview], None] | None) -> None:
     """Read the records of ``buf`` front to back; ``on_message(channel, log_time, data)`` per message.
 
     Fills ``scan`` (schemas, channels, metadata, chunk count, what was cut). Stops at the data
@@ -245,7 +245,7 @@ def _walk_mcap(buf: memoryview, scan: _McapScan, on_message: Callable[[int, int,
 
     while pos < size:
         if size - pos < 9:
-            scan.cut.append(f'{size - pos} bytes at offset {pos}: a record header cut off')
+            scan.cut.append(f'truncated record header at offset {pos}: {size - pos} of 9 bytes on disk')
             return
         op = buf[pos]
         (length,) = _U64.unpack_from(buf, pos + 1)
@@ -290,7 +290,10 @@ def _walk_mcap(buf: memoryview, scan: _McapScan, on_message: Callable[[int, int,
                 if on_message is None:
                     scan.cut.append(f'chunk at offset {pos} ({9 + length} bytes) skipped: {exc}')
         elif op in (_DATA_END, _FOOTER):
-            scan.complete = op == _DATA_END or scan.complete
+            # Complete: the summary that follows ends in a footer and the closing magic.
+            scan.complete = (
+                size >= 8 + 37 and bytes(buf[size - 8:]) == MCAP_MAGIC and buf[size - 37] == _FOOTER
+            )
             return
         else:
             handle(op, body, in_chunk=False)
@@ -372,31 +375,28 @@ def _recover_mcap(file: Path, out: Path, report: RecoveryReport) -> None:
     with file.open('rb') as handle:
         if file.stat().st_size == 0:
             raise BagError(f'{file}: the file is empty (the recorder wrote nothing); nothing to recover')
-        with mmap.mmap(handle.fileno(), 0, access=mmap.ACCESS_READ) as mapped:
-            buf = memoryview(mapped)
+        # Sliced, never viewed: a slice of an mmap is a copy, so no view outlives the mapping.
+        with mmap.mmap(handle.fileno(), 0, access=mmap.ACCESS_READ) as buf:
+            scan = _McapScan()
             try:
-                scan = _McapScan()
-                try:
-                    _walk_mcap(buf, scan, None)
-                except _Malformed as exc:
-                    raise BagError(f'{file}: {exc}') from None
-                except (struct.error, UnicodeDecodeError) as exc:
-                    raise BagError(f'{file}: a record outside any chunk cannot be read ({exc}); not a recorder bag?') from None
-                connections = _mcap_connections(scan)
-                custom = _rosbag2_custom(scan.metadata.get('rosbag2', {}))
-                if custom is not None:
-                    report.custom_data_from = 'bag metadata record'
-                elif CUSTOM_DATA_RECORD in scan.metadata:
-                    custom = scan.metadata[CUSTOM_DATA_RECORD]
-                    report.custom_data_from = 'recorder record'
-                report.chunks = scan.chunks
-                report.complete = scan.complete
-                report.cut = list(scan.cut)
-                if scan.unknown_channel_messages:
-                    report.cut.append(f'{scan.unknown_channel_messages} messages on channels never declared')
-                _write_output(out, 'mcap', connections, custom, report, lambda sink: _walk_mcap(buf, _McapScan(), sink))
-            finally:
-                buf.release()
+                _walk_mcap(buf, scan, None)
+            except _Malformed as exc:
+                raise BagError(f'{file}: {exc}') from None
+            except (struct.error, UnicodeDecodeError) as exc:
+                raise BagError(f'{file}: a record outside any chunk cannot be read ({exc}); not a recorder bag?') from None
+            connections = _mcap_connections(scan)
+            custom = _rosbag2_custom(scan.metadata.get('rosbag2', {}))
+            if custom is not None:
+                report.custom_data_from = 'bag metadata record'
+            elif CUSTOM_DATA_RECORD in scan.metadata:
+                custom = scan.metadata[CUSTOM_DATA_RECORD]
+                report.custom_data_from = 'recorder record'
+            report.chunks = scan.chunks
+            report.complete = scan.complete
+            report.cut = list(scan.cut)
+            if scan.unknown_channel_messages:
+                report.cut.append(f'{scan.unknown_channel_messages} messages on channels never declared')
+            _write_output(out, 'mcap', connections, custom, report, lambda sink: _walk_mcap(buf, _McapScan(), sink))
 
 
 def _write_output(
