@@ -69,6 +69,35 @@ ROLE_CHANNELS: dict[str, tuple[str, ...]] = {
     'actuator_state': ('actuator_force_n', 'actuator_demand_n'),
 }
 
+#: Record channel -> (role, field of the role's message) it is read from, to name a bad sample.
+CHANNEL_FIELDS: dict[str, tuple[str, str]] = {
+    'time_s': ('plant_state', 'header.stamp'),
+    'road_height_m': ('road', 'position[road]'),
+    'road_rate_m_s': ('road', 'velocity[road]'),
+    'sprung_position_m': ('plant_state', 'position[sprung]'),
+    'sprung_velocity_m_s': ('plant_state', 'velocity[sprung]'),
+    'unsprung_position_m': ('plant_state', 'position[unsprung]'),
+    'unsprung_velocity_m_s': ('plant_state', 'velocity[unsprung]'),
+    'suspension_force_n': ('plant_state', 'effort[sprung]'),
+    'tire_force_n': ('plant_state', 'effort[unsprung]'),
+    'body_acceleration_m_s2': ('body_imu', 'linear_acceleration.z'),
+    'command_n': ('command', 'effort[actuator]'),
+    'actuator_force_n': ('actuator_state', 'position[force]'),
+    'actuator_demand_n': ('actuator_state', 'position[demand]'),
+}
+
+
+def channel_sources(topics: Mapping[str, str]) -> dict[str, str]:
+    """Record channel -> ``'<topic> <field>'`` it came from, for messages about its samples.
+
+    ``topics`` maps roles to the bag's topic names (``RunBagStream.topics``, or the record's
+    ``extra['topic.<role>']``); a role it lacks is named by its default topic.
+    """
+    return {
+        channel: f'{topics.get(role, "/" + ROLES[role].name)} {fld}' for channel, (role, fld) in CHANNEL_FIELDS.items()
+    }
+
+
 # Largest trailing excess a tolerant read accepts, bytes: rclpy aligns an empty trailing float64[]
 # to 8 (4 bytes after its length), and CDR pads a message to 4; anything longer is not padding.
 _MAX_PADDING_BYTES = 7

@@ -14,8 +14,12 @@ per-topic message loss section. Bags with more than ``STREAM_THRESHOLD_MESSAGES`
 are analysed streaming, in bounded memory (:func:`analyze_bag_streaming`).
 
 Exit status: 0 on success, 1 with ``--strict`` when a lock-step bag lost, duplicated or reordered
-any message, 2 on a user error (missing or unreadable bag, topic missing, bad arguments); the
-error is one line on stderr.
+any message, 2 on a user error (missing, damaged or unreadable bag, topic missing, bad arguments)
+and with ``--strict`` when a bag holds NaN or infinite samples; the error is one line on stderr.
+
+Non-finite samples (NaN, +-inf) are reported per topic and field (count, kinds, first time) as
+notes on stderr, and the rows holding one are left out of the metrics, as rows with a lost
+message are; ``info['nonfinite_rows']`` counts them. A bag with no finite row is an error.
 """
 
 from __future__ import annotations
@@ -34,7 +38,9 @@ import numpy as np
 from suspension_ros import contract
 from suspension_ros.bags import ROLES, read_run_bag
 from suspension_ros.bags.loss import LossCounter, TopicLoss, finish, has_loss
-from suspension_ros.bags.reader import ROLE_CHANNELS, STREAMED_FLOW_CHANNELS, RunBagStream, StreamJoiner, probe_join
+from suspension_ros.bags.reader import (
+    ROLE_CHANNELS, STREAMED_FLOW_CHANNELS, RunBagStream, StreamJoiner, channel_sources, probe_join,
+)
 from suspension_ros.cli.analyze_output import FORMATS, AnalysisReport, render
 from suspension_ros.cli.failure import fail
 from suspension_ros.cli.table import MetricValue
@@ -45,6 +51,7 @@ from suspension_ros.metrics import full_metrics, ride_metrics
 from suspension_ros.metrics.actuator_metrics import ActuatorAccumulator
 from suspension_ros.metrics.basic import peak
 from suspension_ros.metrics.comparison import full_improvements
+from suspension_ros.metrics.finite import LOOP_CHANNELS, NonFinite, NonFiniteTracker, drop_nonfinite_rows
 from suspension_ros.metrics.iso2631 import RunningComfortMeter
 from suspension_ros.metrics.ride import (
     actuator_entries, comfort_entries, road_holding_entries, transient_entries, travel_entries,
@@ -90,7 +97,12 @@ class BagAnalysis:
     info : dict of str to value
         How the bag was read: join, period_s, lockstep, streamed, rows, namespace, topics.
     notes : list of str
-        Things the user should know (dropped rows, padded messages).
+        Things the user should know (dropped rows, padded messages, non-finite samples).
+    nonfinite : list of NonFinite
+        Per channel, the NaN or infinite samples found; the rows holding them are not in the
+        metrics (``info['nonfinite_rows']`` counts them).
+    sources : dict of str to str
+        Channel -> ``'<topic> <field>'`` it was read from (to name a channel to the user).
     """
 
     metrics: dict[str, MetricValue]
@@ -99,6 +111,25 @@ class BagAnalysis:
     spectra: SpectrumAccumulator | None = None
     info: dict[str, MetricValue] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    nonfinite: list[NonFinite] = field(default_factory=list)
+    sources: dict[str, str] = field(default_factory=dict)
+
+
+def _nonfinite_notes(findings: list[NonFinite], sources: dict[str, str], dropped: int, total: int) -> list[str]:
+    """One note per channel with non-finite samples, and how many rows the metrics left out."""
+    if not findings:
+        return []
+    return [f'{f.text(sources)}' for f in findings] + [
+        f'{dropped} of {total} rows hold a non-finite value and are left out of the metrics '
+        '(use --strict to refuse such a bag)'
+    ]
+
+
+def _no_finite_rows(path: str | Path, findings: list[NonFinite], sources: dict[str, str]) -> SuspensionError:
+    more = f' (and {len(findings) - 1} more channels)' if len(findings) > 1 else ''
+    return SuspensionError(
+        f'{path}: no row with every loop value finite: {findings[0].text(sources)}{more}; nothing to analyse'
+    )
 
 
 def _metric_options(weighting: str, clearances: tuple[float, float] | None) -> dict[str, object]:
@@ -126,6 +157,20 @@ def analyze_bag_in_memory(
     Loss accounting reads the header stamps in a second, raw pass over the bag (bounded memory).
     """
     record = read_run_bag(path, topics=topics, namespace=namespace)
+    sources = channel_sources({role: record.extra[f'topic.{role}'] for role in ROLES if f'topic.{role}' in record.extra})
+    # The sample period comes from every plant state, before rows with non-finite values are left out.
+    lockstep = record.extra.get('join') == 'exact'
+    stamps = np.round(record.time_s * NS_PER_S).astype(np.int64)
+    if stamps.size < 2:
+        period_ns = 1
+    elif lockstep:
+        period_ns = int(np.median(np.diff(stamps)))  # dt exactly, whatever was lost
+    else:
+        period_ns = int(round((stamps[-1] - stamps[0]) / (stamps.size - 1)))  # the mean rate, as full_metrics
+    total_rows = len(record)
+    record, nonfinite = drop_nonfinite_rows(record)
+    if nonfinite and len(record) == 0:
+        raise _no_finite_rows(path, nonfinite, sources)
     ride = ride_metrics(record)
     metrics: dict[str, MetricValue] = {k: ride[k] for k in RIDE_EXTRA_KEYS}
     # Air consumed where a pneumatic actuator reports its mass flow (positive from the supply).
@@ -138,14 +183,6 @@ def analyze_bag_in_memory(
     if supply is not None and np.all(np.isfinite(supply)):
         options['volume_flow_m3_s'] = supply
     metrics.update(full_metrics(record, **options))  # type: ignore[arg-type]
-    lockstep = record.extra.get('join') == 'exact'
-    stamps = np.round(record.time_s * NS_PER_S).astype(np.int64)
-    if stamps.size < 2:
-        period_ns = 1
-    elif lockstep:
-        period_ns = int(np.median(np.diff(stamps)))  # dt exactly, whatever was lost
-    else:
-        period_ns = int(round((stamps[-1] - stamps[0]) / (stamps.size - 1)))  # the mean rate, as full_metrics
 
     with RunBagStream(path, topics=topics, namespace=namespace) as stream:
         loss = _loss_from_stream(stream, max(period_ns, 1), lockstep)
@@ -154,16 +191,18 @@ def analyze_bag_in_memory(
         notes.append(f'{dropped} rows dropped (some topic has no message at those stamps)')
     if 'padded_messages' in record.extra:
         notes.append(f'{record.extra["padded_messages"]} messages had trailing CDR padding (read tolerantly)')
+    notes += _nonfinite_notes(nonfinite, sources, total_rows - len(record), total_rows)
     info: dict[str, MetricValue] = {
         'join': record.extra.get('join', ''),
         'lockstep': lockstep,
         'period_s': period_ns / NS_PER_S,
         'rows': len(record),
+        'nonfinite_rows': total_rows - len(record),
         'streamed': False,
         'namespace': record.extra.get('namespace', '/'),
     }
     info.update({f'topic.{role}': record.extra[f'topic.{role}'] for role in ROLES if f'topic.{role}' in record.extra})
-    return BagAnalysis(metrics, loss, record, None, info, notes)
+    return BagAnalysis(metrics, loss, record, None, info, notes, nonfinite, sources)
 
 
 # -- streaming -----------------------------------------------------------------------------------
@@ -368,16 +407,26 @@ def analyze_bag_streaming(
         acc = _StreamMetrics(dt_s, weighting, clearances, pre_s, post_s, segment_s)
         joiner = StreamJoiner(mode)
         counters = {role: LossCounter(stream.topics[role], period_ns, lockstep) for role in ROLES}
+        finite = NonFiniteTracker([name for name in ('time_s', *(n for _, _, n in _ROW_LAYOUT)) if name in LOOP_CHANNELS])
+        sources = channel_sources(stream.topics)
+
+        def feed(rows: list[tuple[int, dict[str, tuple[float, ...]]]]) -> None:
+            chunk = finite.filter(_chunk(rows, stream.gravity_m_s2))
+            if chunk['time_s'].size:
+                acc.add(chunk)
+
         rows: list[tuple[int, dict[str, tuple[float, ...]]]] = []
         for role, stamp_ns, values in stream.messages():
             counters[role].add(stamp_ns)
             rows.extend(joiner.add(role, stamp_ns, values))
             if len(rows) >= chunk_rows:
-                acc.add(_chunk(rows, stream.gravity_m_s2))
+                feed(rows)
                 rows = []
         rows.extend(joiner.finish())
         if rows:
-            acc.add(_chunk(rows, stream.gravity_m_s2))
+            feed(rows)
+        if acc.n == 0 and finite.dropped_rows:
+            raise _no_finite_rows(path, finite.findings(), sources)
         if acc.n == 0:
             raise SuspensionError(f'{path}: no stamp shared by all loop topics ({", ".join(stream.topics.values())})')
         metrics = acc.result(stream.static_tire_load_n)
@@ -385,7 +434,8 @@ def analyze_bag_streaming(
             'join': mode,
             'lockstep': lockstep,
             'period_s': dt_s,
-            'rows': joiner.rows,
+            'rows': joiner.rows - finite.dropped_rows,
+            'nonfinite_rows': finite.dropped_rows,
             'streamed': True,
             'namespace': stream.namespace,
         }
@@ -395,9 +445,10 @@ def analyze_bag_streaming(
             notes.append(f'{joiner.dropped_rows} rows dropped (some topic has no message at those stamps)')
         if stream.padded_messages:
             notes.append(f'{stream.padded_messages} messages had trailing CDR padding (read tolerantly)')
+        notes += _nonfinite_notes(finite.findings(), sources, finite.dropped_rows, joiner.rows)
         record = acc.window.record()
         record.static_tire_load_n = stream.static_tire_load_n
-    return BagAnalysis(metrics, finish(counters), record, acc.spectra, info, notes)
+    return BagAnalysis(metrics, finish(counters), record, acc.spectra, info, notes, finite.findings(), sources)
 
 
 def analyze_bag(
@@ -480,7 +531,9 @@ def build_parser() -> argparse.ArgumentParser:
         help='bump stop clearances in m, compression C and rebound R (> 0): adds the time on the stops',
     )
     parser.add_argument(
-        '--strict', action='store_true', help='exit 1 when a lock-step bag has any loss (gap, duplicate, disorder)'
+        '--strict', action='store_true',
+        help='exit 1 when a lock-step bag has any loss (gap, duplicate, disorder); exit 2 when a bag holds NaN or '
+        'infinite samples (without it they are reported and their rows left out of the metrics)',
     )
     parser.add_argument(
         '--streaming',
@@ -524,6 +577,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                 clearances=clearances,  # type: ignore[arg-type]
                 streaming=args.streaming,
             )
+            if args.strict and analysis.nonfinite:
+                first = analysis.nonfinite[0]
+                more = f' (and {len(analysis.nonfinite) - 1} more channels)' if len(analysis.nonfinite) > 1 else ''
+                return fail(
+                    PROG, f'error: {bag}: {first.text(analysis.sources)}{more}; --strict refuses a bag with '
+                    'non-finite samples (without it the metrics use the finite rows)'
+                )
             for note in analysis.notes:
                 _note(f'{bag}: {note}')
             analyses[bag] = analysis

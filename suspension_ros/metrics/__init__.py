@@ -12,6 +12,7 @@ from suspension_ros.metrics.actuator_metrics import (
 from suspension_ros.metrics.basic import improvement_percent, mptp, peak, rms
 from suspension_ros.metrics.comparison import improvements
 from suspension_ros.metrics.directions import FULL_HIGHER_IS_BETTER, FULL_LOWER_IS_BETTER
+from suspension_ros.metrics.finite import NonFinite, NonFiniteError, NonFiniteTracker, drop_nonfinite_rows
 from suspension_ros.metrics.iso2631 import (
     COMFORT_BANDS,
     WD,
@@ -78,6 +79,9 @@ __all__ = [
     'ComfortMetrics',
     'Consumption',
     'LiftOff',
+    'NonFinite',
+    'NonFiniteError',
+    'NonFiniteTracker',
     'Peaks',
     'RoadHoldingAccumulator',
     'RunningComfortMeter',
@@ -97,6 +101,7 @@ __all__ = [
     'crest_factor',
     'damping_ratio_from_decrement',
     'dynamic_tire_load_n',
+    'drop_nonfinite_rows',
     'dynamic_tire_load_ratio',
     'find_peaks_about',
     'force_statistics',

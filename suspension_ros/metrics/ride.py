@@ -14,6 +14,7 @@ import numpy as np
 from suspension_ros.core.run_record import RunRecord
 from suspension_ros.metrics.actuator_metrics import ActuatorEnergy, actuator_energy, consumption, force_statistics
 from suspension_ros.metrics.basic import mptp, peak, rms
+from suspension_ros.metrics.finite import check_finite
 from suspension_ros.metrics.iso2631 import ComfortMetrics, comfort_metrics
 from suspension_ros.metrics.road_holding import LiftOff, TravelMetrics, bump_stop_time_s, lift_off, travel_metrics
 from suspension_ros.metrics.spectra import band_rms, h1_transmissibility, welch_psd
@@ -42,8 +43,24 @@ def dynamic_tire_load_n(record: RunRecord) -> np.ndarray:
     return record.tire_force_n - static_tire_load_n(record)
 
 
+#: The channels ride_metrics reads (each must be finite).
+RIDE_CHANNELS = ('body_acceleration_m_s2', 'sprung_position_m', 'unsprung_position_m', 'tire_force_n')
+#: The channels full_metrics reads (each must be finite).
+FULL_CHANNELS = (
+    'time_s', 'road_height_m', 'sprung_position_m', 'sprung_velocity_m_s', 'unsprung_position_m',
+    'unsprung_velocity_m_s', 'tire_force_n', 'body_acceleration_m_s2', 'actuator_force_n',
+)
+
+
 def ride_metrics(record: RunRecord) -> dict[str, float]:
-    """The standard metrics of one run, name -> value (units in the names)."""
+    """The standard metrics of one run, name -> value (units in the names).
+
+    Raises
+    ------
+    NonFiniteError
+        A channel it reads holds NaN or infinite samples (which, how many, the first time).
+    """
+    check_finite(record, 'ride_metrics', RIDE_CHANNELS)
     w = static_tire_load_n(record)
     dyn = record.tire_force_n - w
     travel = record.deflection_m
@@ -204,10 +221,19 @@ def full_metrics(
     - Spectra (:mod:`~suspension_ros.metrics.spectra`): body acceleration RMS in the primary
       (0.5-5 Hz) and secondary (5-25 Hz) ride bands from its Welch PSD; the peak of the H1
       transmissibility road height -> body displacement with its frequency and coherence.
+
+    Raises
+    ------
+    ValueError
+        Fewer than 16 samples.
+    NonFiniteError
+        A channel it reads holds NaN or infinite samples (which, how many, the first time); a
+        ValueError too.
     """
     n = len(record)
     if n < 16:
         raise ValueError(f'full_metrics: need at least 16 samples, the record has {n}')
+    check_finite(record, 'full_metrics', FULL_CHANNELS)
     t = record.time_s
     dt = float(t[-1] - t[0]) / (n - 1)
     fs = 1.0 / dt

@@ -1,4 +1,4 @@
-"""``suspension-analyze`` on any rosbag2 bag (issue 6 item 9): sqlite3, renamed topics, loss, streaming.
+"""``suspension-analyze`` on any rosbag2 bag: sqlite3, renamed topics, loss, streaming.
 
 A bag written by ``suspension-sim --bag`` has the topics, types and stamps of the node graph; that
 the graph's lock-step bag equals the offline loop is tested in test/integration/test_graph_lockstep.py,
@@ -265,3 +265,71 @@ def test_real_time_bag_is_held_and_loss_uses_the_tolerance(sim_bags: dict[str, P
     plant = analyze_bag_streaming(lossy).loss['plant_state']
     assert plant.gaps == 1 and plant.missing == 2 and plant.off_grid == 0 and plant.count == 4998
     assert main([str(lossy), '--strict']) == 0  # --strict is for lock-step bags
+
+
+# -- non-finite samples ---------------------------------------------------------------------------
+
+CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'quarter_car_bump.yaml'
+
+
+
+def _nan_bag(tmp_path: Path, name: str, seconds: float, nan_from_s: float | None, inf_at_s: float | None = None) -> Path:
+    """The bump scenario for ``seconds``; sprung velocity NaN from ``nan_from_s``, one +inf IMU sample at ``inf_at_s``."""
+    record = simulate(load_scenario(CONFIG), seconds)
+    if nan_from_s is not None:
+        record.sprung_velocity_m_s[int(round(nan_from_s * 1000)):] = float('nan')
+    if inf_at_s is not None:
+        record.body_acceleration_m_s2[int(round(inf_at_s * 1000))] = float('inf')
+    bag = tmp_path / name
+    write_run_bag(bag, record, gravity_m_s2=9.80665)
+    return bag
+
+
+
+@pytest.mark.parametrize('streaming', ['never', 'always'])
+def test_nonfinite_samples_are_reported_and_left_out(tmp_path: Path, streaming: str) -> None:
+    bag = _nan_bag(tmp_path, 'nan', 3.0, nan_from_s=2.0, inf_at_s=1.5)
+    a = analyze_bag(bag, streaming=streaming)
+    found = {f.channel: f for f in a.nonfinite}
+    assert set(found) == {'sprung_velocity_m_s', 'body_acceleration_m_s2'}
+    v = found['sprung_velocity_m_s']
+    assert (v.count, v.nan, v.first_time_s) == (1000, 1000, pytest.approx(2.0))
+    i = found['body_acceleration_m_s2']
+    assert (i.count, i.pos_inf, i.first_time_s) == (1, 1, pytest.approx(1.5))
+    assert a.info['nonfinite_rows'] == 1001 and a.info['rows'] == 1999
+    assert any('/plant/state velocity[sprung]' in n and '1000 non-finite' in n and 't = 2 s' in n for n in a.notes)
+    assert any('/plant/body_imu linear_acceleration.z' in n for n in a.notes)
+    for key, value in a.metrics.items():
+        if key.startswith(('rms_', 'peak_', 'wk_a_w')):
+            assert math.isfinite(float(value)), key  # type: ignore[arg-type]
+
+
+def test_nan_tail_gives_the_metrics_of_the_finite_part(tmp_path: Path) -> None:
+    # A run that went NaN at 2 s is analysed as the 2 s before it: the rows left are exactly those.
+    tail = analyze_bag_in_memory(_nan_bag(tmp_path, 'tail', 3.0, nan_from_s=2.0))
+    head = analyze_bag_in_memory(_nan_bag(tmp_path, 'head', 2.0, nan_from_s=None))
+    assert not head.nonfinite and head.info['nonfinite_rows'] == 0
+    _same(head.metrics, tail.metrics, rel=1e-12)
+
+
+def test_nonfinite_with_strict_is_one_line_exit_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bag = _nan_bag(tmp_path, 'nan', 1.0, nan_from_s=0.5)
+    assert main([str(bag), '--strict']) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and 'Traceback' not in captured.err and captured.out == ''
+    assert str(bag) in lines[0] and 'sprung_velocity_m_s' in lines[0] and '500 non-finite' in lines[0]
+    assert 't = 0.5 s' in lines[0] and '--strict' in lines[0]
+    assert 'a_w' not in lines[0]
+    # Without --strict: exit 0, the notes on stderr, the metrics on stdout.
+    assert main([str(bag)]) == 0
+    captured = capsys.readouterr()
+    assert 'non-finite' in captured.err and 'left out of the metrics' in captured.err and 'rms body' in captured.out
+
+
+@pytest.mark.parametrize('streaming', ['never', 'always'])
+def test_all_rows_nonfinite_is_an_error(tmp_path: Path, capsys: pytest.CaptureFixture[str], streaming: str) -> None:
+    bag = _nan_bag(tmp_path, 'nan', 0.5, nan_from_s=0.0)
+    assert main([str(bag), '--streaming', streaming]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and 'no row with every loop value finite' in err and 'sprung_velocity_m_s' in err

@@ -196,6 +196,31 @@ def _flip(offset_fraction: float, count: int = 64) -> Callable[[Path], None]:
     return damage
 
 
+def _mcap_records(data: bytes, start: int, end: int) -> list[tuple[int, int]]:
+    """(offset, opcode) of the MCAP records in ``data[start:end]`` (opcode, 8-byte length, body)."""
+    out, pos = [], start
+    while pos + 9 <= end:
+        out.append((pos, data[pos]))
+        pos += 9 + int.from_bytes(data[pos + 1 : pos + 9], 'little')
+    return out
+
+
+def _mcap_break_middle_record(bag: Path) -> None:
+    """Damage the length of the message record in the middle of the first chunk (a flipped-bytes burst there)."""
+    path = _storage_file(bag)
+    data = bytearray(path.read_bytes())
+    chunk = next(off for off, op in _mcap_records(data, 8, len(data) - 8) if op == 0x06)
+    body = chunk + 9
+    comp_len = int.from_bytes(data[body + 28 : body + 32], 'little')
+    records = body + 32 + comp_len + 8
+    size = int.from_bytes(data[body + 32 + comp_len : records], 'little')
+    messages = [off for off, op in _mcap_records(data, records, records + size) if op == 0x05]
+    middle = messages[len(messages) // 2]
+    for i in range(middle + 1, middle + 9):
+        data[i] ^= 0xFF
+    path.write_bytes(bytes(data))
+
+
 def _mcap_summary_offset(bag: Path) -> None:
     """Point the MCAP footer's summary offset past the end of the file."""
     path = _storage_file(bag)
@@ -336,8 +361,8 @@ CASES: list[Case] = [
     Case('analyze-mcap-truncated', 'analyze', _bag('mcap', _truncate), (RECOVER,)),
     Case('analyze-mcap-truncated-bare', 'analyze', _bag('mcap', _truncate, bare=True), (RECOVER,)),
     Case('analyze-mcap-truncated-no-metadata', 'analyze', _bag('mcap', lambda b: (_truncate(b), _remove_metadata(b))[0]), (RECOVER,)),
-    Case('analyze-mcap-flipped-middle', 'analyze', _bag('mcap', _flip(0.5)), ()),
-    Case('analyze-mcap-flipped-quarter', 'analyze', _bag('mcap', _flip(0.25, 4096)), ()),
+    Case('analyze-mcap-flipped-middle-record', 'analyze', _bag('mcap', _mcap_break_middle_record), ('damaged',)),
+    Case('analyze-mcap-flipped-quarter', 'analyze', _bag('mcap', _flip(0.25, 4096)), ('damaged',)),
     Case('analyze-mcap-flipped-magic', 'analyze', _bag('mcap', _flip(0.0, 8)), ('MCAP',)),
     Case('analyze-mcap-summary-offset', 'analyze', _bag('mcap', _mcap_summary_offset), ()),
     Case('analyze-mcap-storage-removed', 'analyze', _bag('mcap', _remove_storage), ('mcap',)),
@@ -377,3 +402,18 @@ def test_bad_input_is_one_line_and_exit_2(case: Case, bags: Bags, tmp_path: Path
 def test_there_are_enough_cases() -> None:
     assert len(CASES) >= 40
     assert {c.tool for c in CASES} == set(TOOLS)
+
+
+@pytest.mark.parametrize('fraction', [0.3, 0.5, 0.7])
+def test_flipped_payload_bytes_never_give_a_traceback(
+    fraction: float, bags: Bags, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # The MCAP files carry no CRC, so bytes flipped inside a message's payload can read as other
+    # values: a decode error (exit 2), a garbled stamp (reported as loss) or NaN (reported). Never a
+    # traceback, and every stderr line is one of the tool's own.
+    bag = bags.copy('mcap', tmp_path / 'bag')
+    _flip(fraction, 16)(bag)
+    code = analyze.main([str(bag)])
+    err = capsys.readouterr().err
+    assert 'Traceback' not in err and code in (0, 1, 2)
+    assert all(line.startswith('suspension-analyze: ') for line in err.splitlines() if line.strip())
