@@ -119,6 +119,8 @@ class RecoveryReport:
             out.append(f'  chunks: {self.chunks} complete')
         out.append(f'  custom_data: {self.custom_data_from}')
         out += [f'  cut: {what}' for what in self.cut] or ['  cut: nothing']
+        if not self.complete and self.storage == 'mcap':
+            out.append('  (what the recorder still held in memory is not in the file: at most its flush_interval_s)')
         return out
 
 
