@@ -4,7 +4,8 @@ Subscriptions are raw: the serialized CDR each message arrives as is written unc
 message definition and type hash embedded, so ``ros2 bag``, Foxglove and ``rosbags`` read it.
 
 - Log time: in lock-step the message's own header stamp (t_k, read from the CDR bytes), so two
-  runs of a scenario give identical bags; in real-time the node clock at reception.
+  runs of a scenario record identical messages and log times (where chunks end in the file follows
+  the flush interval, so the files' bytes differ); in real-time the node clock at reception.
 - Bounded runs (``duration_s`` > 0) end by themselves: lock-step once every topic holds N
   messages, real-time once every publisher it recorded from has left; unbounded ones on a signal. A lock-step run whose
   publishers leave before N messages arrived also ends then, with a warning, rather than hang.
