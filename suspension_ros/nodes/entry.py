@@ -205,16 +205,15 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
                 break  # the last ones are destroyed below, under the watchdog
             for node in finished:
                 live.remove(node)
-                finished_codes.append(_exit_code(node))
                 _retire(node, executor)
+                finished_codes.append(_exit_code(node))  # after its clean-up, which can fail too
         if stop.signal is not None:
             _drain(live, executor)
-        return worst()
     except SuspensionError as exc:
         print(f'{exc}', file=sys.stderr)
         return EXIT_BAD_PARAMETER
     except (KeyboardInterrupt, ExternalShutdownException):
-        return worst()
+        pass
     finally:
         with _ShutdownWatchdog(worst):
             for node in reversed(live):
@@ -225,6 +224,8 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
             if executor is not None:
                 executor.shutdown()
             rclpy.try_shutdown()
+    # After the clean-up: a node can still fail there (the recorder closing its bag on a full disk).
+    return worst()
 
 
 def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
