@@ -22,6 +22,7 @@ import yaml
 
 from suspension_ros.core.controllers.selection import ControllerParams
 from suspension_ros.core.errors import ParameterError, ScenarioError
+from suspension_ros.core.failsafe import FailSafeParams
 from suspension_ros.core.health import DiagnosticsParams
 from suspension_ros.core.actuators import ActuatorParams
 from suspension_ros.core.parameters import ParamSpec, build, param, specs_of, validate_value
@@ -165,10 +166,10 @@ class PlayerParams:
 
 #: Node name -> the parameter groups it declares (SharedParams comes with every node).
 NODE_PARAMS: dict[str, tuple[type, ...]] = {
-    'road_generator': (SharedParams, RoadParams, DiagnosticsParams),
-    'quarter_car_plant': (SharedParams, QuarterCarParams, PlantLoopParams, DiagnosticsParams),
-    'actuator': (SharedParams, ActuatorParams, DiagnosticsParams),
-    'controller': (SharedParams, ControllerParams, BodyImuParams, DiagnosticsParams),
+    'road_generator': (SharedParams, RoadParams, FailSafeParams, DiagnosticsParams),
+    'quarter_car_plant': (SharedParams, QuarterCarParams, PlantLoopParams, FailSafeParams, DiagnosticsParams),
+    'actuator': (SharedParams, ActuatorParams, FailSafeParams, DiagnosticsParams),
+    'controller': (SharedParams, ControllerParams, BodyImuParams, FailSafeParams, DiagnosticsParams),
     'bag_recorder': (SharedParams, RecorderParams),
     'bag_player': (SharedParams, PlayerParams),
 }

@@ -21,6 +21,8 @@ from suspension_ros.contract import (
     pressure_topic,
 )
 from suspension_ros.core.actuators import ActuatorParams, IdealActuator, make_actuator, needs_state
+from suspension_ros.core.errors import NonFiniteInput
+from suspension_ros.core.failsafe import FailSafeState, InputCheck, PassiveRamp
 from suspension_ros.core.quarter_car import PlantState
 from suspension_ros.nodes import messages
 from suspension_ros.nodes.entry import run_node
@@ -32,10 +34,17 @@ class ActuatorNode(ResponderStage):
 
     TRIGGER = 'command'
     STAMP_FROM = 'command'
+    #: With a stale command (or state) it still steps: towards its passive demand.
+    ANSWERS_WHEN_STALE = True
 
     def __init__(self, **node_kwargs: Any) -> None:
         super().__init__('actuator', **node_kwargs)
-        self.model = make_actuator(self.groups[ActuatorParams])
+        params = self.groups[ActuatorParams]
+        self.model = make_actuator(params)
+        self.check = check = InputCheck.for_actuator(self.failsafe, params)
+        self.ramp = PassiveRamp.for_actuator(self.failsafe, params)
+        self._commands_received = 0
+        self._commands_used = 0
         self.pub = self.create_publisher(JointState, ACTUATOR_STATE.name, self.qos)
         self.pub_pressure = {
             chamber: self.create_publisher(FluidPressure, pressure_topic(chamber).name, self.qos)
@@ -55,10 +64,16 @@ class ActuatorNode(ResponderStage):
         # lock-step the actuator answers the command alone. It still shows up as a subscriber of
         # plant/state until the run starts, so the plant's start gate counts it either way.
         if needs_state(self.model):
-            self.add_input('state', PLANT_STATE, JointState, state, PlantState(0.0, 0.0, 0.0, 0.0))
+            self.add_input('state', PLANT_STATE, JointState, state, PlantState(0.0, 0.0, 0.0, 0.0),
+                           plausible=check.state_ok)
         else:
             self.subscribe_until_started(PLANT_STATE, JointState)
-        self.add_input('command', CONTROLLER_COMMAND, JointState, command, 0.0)
+        self.add_input('command', CONTROLLER_COMMAND, JointState, command, 0.0,
+                       plausible=lambda v: check.ok('command', v))
+        if not self.lock_step and self.shared.trigger == 'message':
+            # Answering messages alone, a silent controller would mean no step at all: this timer
+            # steps the ramp to passive while the command is stale.
+            self.steady_timer(self.dt_s, self._watch_command)
         self._no_state = PlantState(0.0, 0.0, 0.0, 0.0)
         self._saturated = False
         self.reports_saturation = isinstance(self.model, IdealActuator)
@@ -66,10 +81,46 @@ class ActuatorNode(ResponderStage):
     def saturated(self) -> bool:
         return self._saturated
 
+    def real_time_input(self, name: str) -> None:
+        if name == 'command':
+            self._commands_received += 1
+        super().real_time_input(name)
+
+    def _watch_command(self) -> None:
+        if self.running and not self.done and self.stale_inputs():
+            self._answer()
+
+    def rejection_reason(self, name: str) -> str:
+        return self.check.last_rejection
+
+    def stale_action(self, name: str) -> str:
+        return (f'ramping the demand to passive ({self.ramp.passive:g} {self.ramp.unit}) at '
+                f'{self.ramp.rate_per_s:g} {self.ramp.unit}/s until fresh commands return')
+
+    def watchdog_state(self) -> str | None:
+        return 'armed' if self.ramp.state is FailSafeState.OK else 'tripped'
+
     def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
-        out = self.model.step(h_s, inputs['command'], inputs.get('state', self._no_state))
+        command = inputs['command']
+        fault = None
+        if self.stale:
+            fault = 'stale: ' + ', '.join(self.input_subs[n].topic_name for n in self.stale)
+            # Not an answer to a plant state: the actuator's own output, stamped now.
+            stamp_ns = self.now_ns()
+        new = self._commands_received != self._commands_used
+        self._commands_used = self._commands_received
+        faults_before = self.ramp.faults
+        demand = self.ramp.step(h_s, command, fault, new)
+        self.counters.watchdog_trips += self.ramp.faults - faults_before
+        for event in self.ramp.pop_events():
+            self.get_logger().warning(f'fail-safe: {event}')
+        try:
+            out = self.model.step(h_s, demand, inputs.get('state', self._no_state))
+        except NonFiniteInput as exc:
+            self.reject_input('command', str(exc))
+            return
         # An ideal actuator reports the demand after its force limit: different means saturated.
-        self._saturated = self.reports_saturation and out.demand_n != inputs['command']
+        self._saturated = self.reports_saturation and out.demand_n != demand
         self.pub.publish(messages.joint_state(actuator_fields(out), stamp_ns))
         for chamber, pressure in out.pressures_pa:
             self.pub_pressure[chamber].publish(messages.fluid_pressure(pressure, stamp_ns, chamber))

@@ -9,6 +9,7 @@ state it used.
 
 from __future__ import annotations
 
+import math
 import sys
 from typing import Any
 
@@ -19,6 +20,7 @@ from suspension_ros.contract import (
     command_fields, plant_state_from_fields, road_from_fields,
 )
 from suspension_ros.core.controllers import ControllerInput, ControllerParams, make_controller, measurements_of
+from suspension_ros.core.failsafe import InputCheck
 from suspension_ros.core.quarter_car import PlantState
 from suspension_ros.core.road import RoadSample
 from suspension_ros.core.scenario import BodyImuParams
@@ -52,12 +54,17 @@ class ControllerNode(ResponderStage):
 
         # Only what the law reads: fewer messages per step, and in lock-step no wait for the road.
         uses = measurements_of(self.law)
+        check = self.check = InputCheck.for_controller(self.failsafe)
         if 'road' in uses:
-            self.add_input('road', ROAD_PROFILE, JointState, road, RoadSample(0.0, 0.0))
+            self.add_input('road', ROAD_PROFILE, JointState, road, RoadSample(0.0, 0.0),
+                           plausible=lambda r: check.ok('road_height', r.height_m) and check.ok('road_rate', r.rate_m_s))
         if 'body_acceleration' in uses:
-            self.add_input('accel', BODY_IMU, Imu, accel, 0.0)
-        self.add_input('state', PLANT_STATE, JointState, state, PlantState(0.0, 0.0, 0.0, 0.0))
+            self.add_input('accel', BODY_IMU, Imu, accel, 0.0, plausible=math.isfinite)
+        self.add_input('state', PLANT_STATE, JointState, state, PlantState(0.0, 0.0, 0.0, 0.0), plausible=check.state_ok)
         self._unused = {'road': RoadSample(0.0, 0.0), 'accel': 0.0}
+
+    def rejection_reason(self, name: str) -> str:
+        return 'not finite' if name == 'accel' else self.check.last_rejection
 
     def respond(self, stamp_ns: int, t_s: float, inputs: dict[str, Any], h_s: float) -> None:
         measured = ControllerInput(

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 import numpy as np
 from rosgraph_msgs.msg import Clock
@@ -29,11 +29,13 @@ from suspension_ros.contract import (
     ACTUATOR_STATE, BODY_IMU, CLOCK, IMU_FRAME_ID, PLANT_STATE, ROAD_PROFILE,
     actuator_from_fields, imu_specific_force_z, plant_state_fields, road_from_fields,
 )
+from suspension_ros.core.errors import NonFiniteInput
+from suspension_ros.core.failsafe import InputCheck
 from suspension_ros.core.quarter_car import QuarterCar, QuarterCarParams
 from suspension_ros.core.road import RoadSample
 from suspension_ros.core.scenario import PlantLoopParams
 from suspension_ros.nodes import messages
-from suspension_ros.nodes.entry import run_node
+from suspension_ros.nodes.entry import EXIT_FAILURE, run_node
 from suspension_ros.nodes.stage import ClockOwnerStage
 
 
@@ -58,8 +60,13 @@ class QuarterCarPlantNode(ClockOwnerStage):
             stamp, fields = read_force(data)
             return stamp, actuator_from_fields(fields).force_n
 
-        self.sub_road = self.add_input('road', ROAD_PROFILE, JointState, road, RoadSample(0.0, 0.0))
-        self.sub_actuator = self.add_input('force', ACTUATOR_STATE, JointState, force, 0.0)
+        check = self.check = InputCheck.for_plant(self.failsafe)
+        self.sub_road = self.add_input(
+            'road', ROAD_PROFILE, JointState, road, RoadSample(0.0, 0.0),
+            plausible=lambda r: check.ok('road_height', r.height_m) and check.ok('road_rate', r.rate_m_s),
+        )
+        self.sub_actuator = self.add_input('force', ACTUATOR_STATE, JointState, force, 0.0,
+                                           plausible=lambda f: check.ok('actuator_force', f))
         self._timing: dict[str, list[int]] | None = None
         if not self.lock_step and self.loop_params.timing_record_path:
             self._timing = {k: [] for k in ('tick_steady_ns', 'state_stamp_ns', 'applied_stamp_ns',
@@ -85,9 +92,22 @@ class QuarterCarPlantNode(ClockOwnerStage):
         self.pub_imu.publish(messages.imu(specific_force, stamp_ns, IMU_FRAME_ID))
         self.pub_state.publish(messages.joint_state(plant_state_fields(self.plant.state, out), stamp_ns))
 
-    def advance(self, inputs: dict[str, Any], h_s: float) -> None:
+    def advance(self, inputs: dict[str, Any], h_s: float, stale: Sequence[str] = ()) -> None:
         road: RoadSample = inputs['road']
-        self.plant.step(h_s, road.height_m, road.rate_m_s, inputs['force'])
+        # Without a fresh force the car keeps its springs and dampers: no actuator force.
+        force = 0.0 if 'force' in stale else inputs['force']
+        try:
+            self.plant.step(h_s, road.height_m, road.rate_m_s, force)
+        except NonFiniteInput as exc:
+            self.finish_run(EXIT_FAILURE, f'the plant cannot go on at step {self.k}: {exc}')
+
+    def rejection_reason(self, name: str) -> str:
+        return self.check.last_rejection
+
+    def stale_action(self, name: str) -> str:
+        if name == 'force':
+            return 'applying no actuator force (the passive suspension) until it is fresh'
+        return 'holding the last road sample until it is fresh'
 
     # -- real-time timing record ----------------------------------------------------------------
     def real_time_input(self, name: str) -> None:

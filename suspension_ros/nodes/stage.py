@@ -17,12 +17,15 @@ The plant is the one stage that owns the cycle (:class:`ClockOwnerStage`); the o
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any, Callable, Iterable, Sequence
 
 from rclpy.subscription import Subscription
 
+from suspension_ros.cdr import CdrError
 from suspension_ros.contract import CLOCK, Topic
+from suspension_ros.core.failsafe import FailSafeParams, Watchdog
 from suspension_ros.core.health import DiagnosticsParams, LoopCounters, Status, assess
 from suspension_ros.core.scenario import NODE_PARAMS, SharedParams
 from suspension_ros.nodes.base import LoopNodeBase
@@ -38,10 +41,14 @@ MAX_STEP_FACTOR = 10.0
 PEER_CHECK_PERIOD_S = 0.1
 #: A stage still waiting for its first step after this long says what it waits for, s.
 WAIT_LOG_AFTER_S = 2.0
+#: Real time: an input not received at all this long after the stage began running is reported stale, s.
+START_GRACE_S = 1.0
 #: Real time: a source that leaves more than this many steps (or this share of the run) early
-#: ended abnormally (the newest-sample inputs may miss the last few states of a normal run).
-EARLY_END_MARGIN_STEPS = 20
-EARLY_END_MARGIN = 0.05
+#: ended abnormally. Generous, because a latest-value subscription that matched its publisher a
+#: little after the plant started (DDS discovery: 0.06-2.7 s here) never sees the first states,
+#: and the stage counts the run from the first state it saw.
+EARLY_END_MARGIN_STEPS = 3000
+EARLY_END_MARGIN = 0.25
 
 
 @dataclass
@@ -84,6 +91,12 @@ class LoopStage(LoopNodeBase):
         self._input_names: list[str] = []
         self.sync: StepSync | None = None
         self._presence: list[Subscription] = []
+        self.failsafe = self.groups[FailSafeParams]
+        self.watchdogs: dict[str, Watchdog] = {}
+        self._stale_said: set[str] = set()
+        self._rejections_said: set[str] = set()
+        self._last_progress_ns: int | None = None
+        self._running_since_ns: int | None = None
         self._created_ns = self.steady_ns()
         self._said_waiting = False
         self._gone: set[str] = set()
@@ -98,15 +111,29 @@ class LoopStage(LoopNodeBase):
 
     def add_input(
         self, name: str, topic: Topic, msg_type: type, decode: Callable[[bytes], tuple[int, Any]], initial: Any = None,
+        plausible: Callable[[Any], bool] | None = None,
     ) -> Subscription:
-        """Subscribe ``topic`` (raw) as input ``name``; ``decode(data)`` gives (stamp ns, the value the step uses)."""
+        """Subscribe ``topic`` (raw) as input ``name``; ``decode(data)`` gives (stamp ns, the value the step uses).
+
+        ``plausible(value)`` (finite, within physical bounds) decides whether a value is used; a
+        message that fails it, or cannot be decoded, is counted and treated as missing: it is
+        neither held nor given to a step, and its input's watchdog goes on ageing.
+        """
         self._input_names.append(name)
         self.held[name] = HeldInput(initial)
         self.sync = StepSync(tuple(self._input_names))
+        self.watchdogs[name] = Watchdog(self.failsafe.input_deadline_s)
         on_value = self._on_lock_step_input if self.lock_step else self._on_real_time_input
 
         def callback(data: bytes) -> None:
-            stamp, value = decode(data)
+            try:
+                stamp, value = decode(data)
+            except (CdrError, KeyError, ValueError) as exc:
+                self.reject_input(name, f'cannot be read: {exc}')
+                return
+            if plausible is not None and not plausible(value):
+                self.reject_input(name, self.rejection_reason(name))
+                return
             on_value(name, stamp, value)
 
         sub = self.create_subscription(msg_type, topic.name, callback, self.input_qos, raw=True)
@@ -123,6 +150,7 @@ class LoopStage(LoopNodeBase):
 
     def started(self) -> None:
         """The first step ran: drop the subscriptions that were only there to be counted."""
+        self.mark_running()
         for sub in self._presence:
             self.destroy_subscription(sub)
         self._presence.clear()
@@ -140,8 +168,75 @@ class LoopStage(LoopNodeBase):
         held = self.held[name]
         held.value = value
         held.stamp_ns = stamp_ns
-        held.received_ns = self.steady_ns()
+        held.received_ns = now = self.steady_ns()
+        # Stamps are the sender's system clock (this machine's in a corner's graph): the age on arrival.
+        self.watchdogs[name].feed(now, time.time_ns() - stamp_ns)
         self.real_time_input(name)
+
+    # -- fail-safe -------------------------------------------------------------------------------
+    def rejection_reason(self, name: str) -> str:
+        """Why the newest value of ``name`` was implausible (the stage's InputCheck says)."""
+        return 'implausible value'
+
+    def reject_input(self, name: str, reason: str) -> None:
+        """Count a message of ``name`` that is not used; say so the first time for each input."""
+        self.counters.reject()
+        if name not in self._rejections_said:
+            self._rejections_said.add(name)
+            self.get_logger().warning(
+                f'{self.input_subs[name].topic_name}: message rejected ({reason}); treated as missing '
+                '(later rejections are counted on /diagnostics)'
+            )
+
+    def stale_inputs(self, names: Iterable[str] | None = None) -> list[str]:
+        """Real time: the inputs (all, or ``names``) whose newest message is older than input_deadline_s.
+
+        Each input that turns stale is logged once, and once more when it is fresh again.
+        """
+        now = self.steady_ns()
+        stale = []
+        for name in self._input_names if names is None else names:
+            if self.watchdogs[name].fresh(now):
+                if name in self._stale_said:
+                    self._stale_said.discard(name)
+                    self.get_logger().info(f'{self.input_subs[name].topic_name}: fresh again')
+            else:
+                stale.append(name)
+                age = self.watchdogs[name].age_ns(now)
+                # Right after the start an input may not have come yet: no alarm in that grace.
+                in_grace = age is None and (self._running_since_ns is None
+                                            or now - self._running_since_ns < START_GRACE_S * 1e9)
+                if name not in self._stale_said and not in_grace:
+                    self._stale_said.add(name)
+                    how = 'nothing received' if age is None else f'newest message {age / 1e6:.1f} ms old'
+                    self.get_logger().warning(
+                        f'{self.input_subs[name].topic_name}: stale ({how}, input_deadline_s = '
+                        f'{self.failsafe.input_deadline_s} s); {self.stale_action(name)}'
+                    )
+        return stale
+
+    def stale_action(self, name: str) -> str:
+        """What the stage does while input ``name`` is stale (for the log line)."""
+        return 'not answering until it is fresh'
+
+    def mark_running(self) -> None:
+        """The run has begun for this stage (the grace for inputs not received yet starts)."""
+        self._running_since_ns = self.steady_ns()
+
+    def progressed(self) -> None:
+        """A step completed (lock-step: the step timeout counts from here)."""
+        self._last_progress_ns = self.steady_ns()
+
+    def _check_step_timeout(self) -> None:
+        if not self.lock_step or self._last_progress_ns is None or self.done:
+            return
+        waited_s = (self.steady_ns() - self._last_progress_ns) / 1e9
+        if waited_s > self.failsafe.step_timeout_s:
+            stamp = self.k * self.dt_ns
+            missing = [f'{self.input_subs[n].topic_name} ({self.input_subs[n].get_publisher_count()} publishers)'
+                       for n in self.sync.missing(stamp)]
+            self.finish_run(EXIT_FAILURE, f'step {self.k} (t = {stamp / 1e9:g} s) waited {waited_s:.1f} s '
+                            f'(step_timeout_s = {self.failsafe.step_timeout_s} s) for: {", ".join(missing) or "its turn"}')
 
     def lock_step_inputs(self, stamp_ns: int, inputs: dict[str, Any]) -> None:
         """Every input of step ``k`` (stamped ``stamp_ns``) is in."""
@@ -173,6 +268,7 @@ class LoopStage(LoopNodeBase):
                 elif count > 0 and name in self._gone:
                     self._gone.discard(name)
                     self.get_logger().info(f'{sub.topic_name}: a publisher is back')
+            self._check_step_timeout()
         self.check_peers()
 
     def check_peers(self) -> None:
@@ -187,6 +283,10 @@ class LoopStage(LoopNodeBase):
             topics = [t for t in [s.topic_name for s in self.input_subs.values()] + outputs if t != CLOCK.name]
             self._duplicates = DuplicatePublisherCheck(self, topics)
         return self._duplicates()
+
+    def watchdog_state(self) -> str | None:
+        """'armed' / 'tripped' for a stage with a fail-safe state of its own (the actuator), else None."""
+        return None
 
     #: Whether :meth:`saturated` means anything for this stage (diagnostics report it then).
     reports_saturation = False
@@ -212,6 +312,7 @@ class LoopStage(LoopNodeBase):
             period_s, with_saturation=self.reports_saturation,
             expected_rate_hz=None if self.lock_step else 1.0 / self.dt_s,
             started=self.running, finished=self.done, input_ages_s=ages, duplicates=tuple(duplicates),
+            watchdog=self.watchdog_state(),
         )
         return assess(report, self.diagnostics_params)
 
@@ -262,6 +363,8 @@ class ResponderStage(LoopStage):
         self._last_answer_ns: int | None = None
         self._first_stamp_ns: int | None = None
         self._timer_mode = not self.lock_step and self.shared.trigger == 'timer'
+        #: Real time: the inputs found stale when the current answer began.
+        self.stale: list[str] = []
         self._start_deadline_ns = self.steady_ns() + int(self.shared.start_timeout_s * 1e9)
 
     @property
@@ -279,6 +382,7 @@ class ResponderStage(LoopStage):
             self.started()
         self.respond(stamp_ns, stamp_ns / 1e9, inputs, self.dt_s)
         self.count_step(None)
+        self.progressed()
         self.k += 1
         if self.last_step(self.k - 1):
             self.finish_run()
@@ -295,9 +399,15 @@ class ResponderStage(LoopStage):
         if not self._timer_mode:
             self._answer()
 
+    #: Real time: answer with stale inputs too (the actuator: it ramps to passive then), or not at all.
+    ANSWERS_WHEN_STALE = False
+
     def _answer(self) -> None:
         if self.done:
             return
+        self.stale = self.stale_inputs()
+        if self.stale and not self.ANSWERS_WHEN_STALE:
+            return  # never act on stale data; the actuator's own watchdog takes it from here
         now = self.steady_ns()
         h = self.measured_step_s(now, self._last_answer_ns)
         self._last_answer_ns = now
@@ -368,7 +478,8 @@ class ClockOwnerStage(LoopStage):
     def publish_step(self, stamp_ns: int) -> None:
         raise NotImplementedError
 
-    def advance(self, inputs: dict[str, Any], h_s: float) -> None:
+    def advance(self, inputs: dict[str, Any], h_s: float, stale: Sequence[str] = ()) -> None:
+        """Integrate over ``h_s`` (s) with ``inputs``; ``stale`` (real time) names the inputs that are not fresh."""
         raise NotImplementedError
 
     def on_tick(self, now_steady_ns: int, stamp_ns: int) -> None:
@@ -384,6 +495,8 @@ class ClockOwnerStage(LoopStage):
         if not missing:
             self.destroy_timer(self._start_timer)
             self._gate_open = True
+            self.mark_running()
+            self.progressed()
             steps = self.step_count or 'unbounded'
             self.get_logger().info(f'peers matched; starting {steps} {self.shared.loop_mode} steps')
             if self.lock_step:
@@ -398,6 +511,7 @@ class ClockOwnerStage(LoopStage):
     def lock_step_inputs(self, stamp_ns: int, inputs: dict[str, Any]) -> None:
         self.advance(inputs, self.dt_s)
         self.count_step(None)
+        self.progressed()
         self.k += 1
         if self.last_step(self.k - 1):
             self.finish_run()
@@ -413,7 +527,7 @@ class ClockOwnerStage(LoopStage):
             # Integrate over the time that really passed, so simulated time keeps up with the
             # wall clock when a tick is late.
             h = self.measured_step_s(now, self._last_tick_ns)
-            self.advance(self.held_values(), h)
+            self.advance(self.held_values(), h, self.stale_inputs())
         self._last_tick_ns = now
         stamp = self.now_ns()
         self.publish_step(stamp)

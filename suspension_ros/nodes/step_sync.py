@@ -54,6 +54,11 @@ class StepSync:
         self._consumed_up_to = max(self._consumed_up_to, stamp_ns)
         return slot
 
+    def missing(self, stamp_ns: int) -> tuple[str, ...]:
+        """The inputs of step ``stamp_ns`` that are not in yet."""
+        slot = self._pending.get(stamp_ns, {})
+        return tuple(name for name in self.inputs if name not in slot)
+
     @property
     def pending_steps(self) -> int:
         """How many steps have some but not all inputs."""

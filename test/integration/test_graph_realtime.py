@@ -73,5 +73,9 @@ def test_actuator_output_keeps_the_command_stamp(real_time_run: GraphRun) -> Non
 
     answering = _after_first_answer(outputs, commands & state)
     assert answering, 'no actuator output answers a command'
-    strays = [s for s in answering if s not in commands]
-    assert not strays, f'{len(strays)} actuator outputs carry no command stamp, e.g. {strays[:3]}'
+    # When the commands stop (the end of the run: the plant has gone, so has the controller), the
+    # actuator ramps to passive on its own and stamps those outputs with its clock: all of them
+    # come after the last command, none in the middle of the run.
+    last_command = max(commands)
+    strays = [s for s in answering if s not in commands and s <= last_command]
+    assert not strays, f'{len(strays)} actuator outputs during the run carry no command stamp, e.g. {strays[:3]}'

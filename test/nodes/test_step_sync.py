@@ -100,3 +100,12 @@ def test_an_input_the_step_does_not_need_never_completes_it() -> None:
         pass  # rejecting the name outright is fine too
     sync.put('road', 0, 'r0')
     assert sync.take(0) is None, 'step handed out without its force input'
+
+
+def test_missing_names_the_inputs_a_step_still_waits_for() -> None:
+    sync = StepSync(('road', 'force'))
+    assert sync.missing(0) == ('road', 'force')
+    sync.put('force', 0, 1.0)
+    assert sync.missing(0) == ('road',)
+    sync.put('road', 0, 2.0)
+    assert sync.missing(0) == ()
