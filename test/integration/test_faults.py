@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from graph_fixtures import ProcessGroup, node_argv, short_scenario
+from graph_fixtures import ProcessGroup, node_argv, read_raw, short_scenario, start_graph
 from suspension_ros.nodes.entry import EXIT_FAILURE
 
 pytestmark = pytest.mark.integration
@@ -125,3 +125,81 @@ def test_every_loop_node_reports_on_diagnostics(tmp_path: Path) -> None:
         assert 'rate_hz' in status and 'run_state' in status, status
     assert 'input_age_s.force' in seen['quarter_car_plant: loop']
     assert 'saturation_fraction' in seen['actuator: loop']
+
+
+def _force_series(bag: Path) -> tuple[list[int], list[int], list[float]]:
+    """(command log times, actuator/state log times, achieved forces) of a real-time bag."""
+    raw = read_raw(bag)
+    commands = [t for t, _, _ in raw['/controller/command']]
+    outputs = raw['/actuator/state']
+    return commands, [t for t, _, _ in outputs], [m.position[list(m.name).index('force')] for _, _, m in outputs]
+
+
+def test_killed_controller_real_time_actuator_goes_passive_within_the_fault_tolerant_time(tmp_path: Path) -> None:
+    """Skyhook on a 1.2 Hz, 2 cm sine road, real time; the controller is SIGKILLed. The actuator
+    logs the stale command once, ramps its demand to 0 N and its force follows: from the last
+    command the recorder got to |F| < 1 % of max_force_n takes at most input_deadline_s + the
+    full-scale ramp (max_force_n / passive_ramp_rate_n_per_s) + the actuator's lag (5 time
+    constants) + a margin for this loaded machine. Nothing is asserted about rates."""
+    fs_deadline_s, ramp_rate, max_force, tau = 0.010, 5.0e4, 3000.0, 0.005
+    margin_s = 0.5
+    scenario = short_scenario(tmp_path / 'rt.yaml', {
+        '/**': {'loop_mode': 'real_time', 'duration_s': 60.0, 'start_timeout_s': 15.0},
+        '/**/road_generator': {'profile': 'sine', 'sine_amplitude_m': 0.02, 'sine_frequency_hz': 1.2},
+        '/**/controller': {'type': 'skyhook'},
+    })
+    bag = tmp_path / 'bag'
+    with ProcessGroup(tmp_path / 'logs') as group:
+        run = start_graph(group, scenario, bag)
+        plant, controller, actuator = (run.processes[n] for n in ('quarter_car_plant', 'controller', 'actuator'))
+        deadline = time.monotonic() + 30.0
+        while 'peers matched' not in plant.stderr_text() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(2.5)
+        controller.popen.send_signal(signal.SIGKILL)
+        deadline = time.monotonic() + 20.0
+        while 'passive' not in actuator.stderr_text() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(1.0)
+        group.stop_all()  # SIGINT: the recorder closes the bag
+    log = actuator.stderr_text()
+    assert '/controller/command: stale' in log and log.count('/controller/command: stale') == 1, log
+    assert 'fail-safe' in log and '-> passive' in log, log
+    commands, times, forces = _force_series(bag)
+    last_command = max(commands)
+    before = [abs(f) for t, f in zip(times, forces) if t <= last_command]
+    assert max(before) > 0.05 * max_force, 'the skyhook never pushed: nothing to ramp from'
+    after = [(t, f) for t, f in zip(times, forces) if t > last_command]
+    assert after, 'no actuator output after the controller died'
+    settled = next((t for t, f in after if abs(f) < 0.01 * max_force), None)
+    assert settled is not None, f'force never reached passive; last {after[-1]}'
+    assert all(abs(f) < 0.01 * max_force for t, f in after if t >= settled), 'force left passive again'
+    promised_s = fs_deadline_s + max_force / ramp_rate + 5.0 * tau
+    took_s = (settled - last_command) / 1e9
+    assert took_s <= promised_s + margin_s, f'passive after {took_s:.3f} s; promised {promised_s:.3f} s + margin'
+
+
+def test_killed_controller_lock_step_ends_the_run_naming_the_missing_topic(tmp_path: Path) -> None:
+    """Lock-step, controller SIGKILLed: the actuator's step and then the plant's wait past
+    step_timeout_s; both exit 3 naming what they waited for, instead of hanging."""
+    scenario = short_scenario(tmp_path / 'ls.yaml', {'/**': {'duration_s': 600.0, 'start_timeout_s': 15.0,
+                                                             'step_timeout_s': 2.0}})
+    with ProcessGroup(tmp_path / 'logs') as group:
+        procs = {n: group.start(n, node_argv(n, scenario)) for n in ('road_generator', 'controller', 'actuator')}
+        procs['quarter_car_plant'] = group.start(
+            'quarter_car_plant', node_argv('quarter_car_plant', scenario, args=['-p', 'min_state_subscribers:=2']))
+        deadline = time.monotonic() + 30.0
+        while 'peers matched' not in procs['quarter_car_plant'].stderr_text() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(1.0)
+        procs['controller'].popen.send_signal(signal.SIGKILL)
+        deadline = time.monotonic() + BOUND_S
+        while any(procs[n].returncode is None for n in ('actuator', 'quarter_car_plant', 'road_generator')) \
+                and time.monotonic() < deadline:
+            time.sleep(0.1)
+        codes = group.exit_codes()
+        group.stop_all()
+    for name, topic in (('actuator', '/controller/command'), ('quarter_car_plant', '/actuator/state')):
+        assert codes[name] == EXIT_FAILURE, group.report(f'{name} exit code', codes)
+        log = procs[name].stderr_text()
+        assert 'step_timeout_s = 2.0 s' in log and topic in log.split('step_timeout_s', 1)[1], log
