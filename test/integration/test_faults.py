@@ -203,3 +203,65 @@ def test_killed_controller_lock_step_ends_the_run_naming_the_missing_topic(tmp_p
         assert codes[name] == EXIT_FAILURE, group.report(f'{name} exit code', codes)
         log = procs[name].stderr_text()
         assert 'step_timeout_s = 2.0 s' in log and topic in log.split('step_timeout_s', 1)[1], log
+
+
+def test_nan_and_out_of_range_commands_are_rejected_and_never_reach_the_force(tmp_path: Path) -> None:
+    """A stand-in controller in this process answers each plant state with a force command, every
+    50th a NaN and every 50th + 25 one of 1e9 N. The actuator rejects them (one log line, the count
+    on /diagnostics), holds the last good command and never publishes a non-finite or
+    out-of-range force; the plant state stays finite."""
+    import math
+
+    import rclpy
+    from rclpy.context import Context
+    from sensor_msgs.msg import JointState
+
+    from suspension_ros.nodes.executor import LeanExecutor
+    from suspension_ros.nodes.qos import latest_value_qos
+
+    scenario = short_scenario(tmp_path / 'rt.yaml', {'/**': {'loop_mode': 'real_time', 'duration_s': 3.0,
+                                                             'start_timeout_s': 15.0}})
+    bag = tmp_path / 'bag'
+    ctx = Context()
+    rclpy.init(args=[], context=ctx)
+    sent = {'n': 0}
+    try:
+        node = rclpy.create_node('controller', context=ctx)
+        pub = node.create_publisher(JointState, 'controller/command', 10)
+
+        def answer(state: JointState) -> None:
+            sent['n'] += 1
+            k = sent['n']
+            demand = math.nan if k % 50 == 0 else 1e9 if k % 50 == 25 else 500.0 * math.sin(k / 100.0)
+            msg = JointState(header=state.header, name=['actuator'], position=[0.0], velocity=[0.0], effort=[demand])
+            pub.publish(msg)
+
+        node.create_subscription(JointState, 'plant/state', answer, latest_value_qos())
+        executor = LeanExecutor(context=ctx)
+        executor.add_node(node)
+        with ProcessGroup(tmp_path / 'logs') as group:
+            recorder = group.start('bag_recorder', node_argv('bag_recorder', scenario, args=['-p', f'bag_path:={bag}']))
+            actuator = group.start('actuator', node_argv('actuator', scenario))
+            group.start('road_generator', node_argv('road_generator', scenario))
+            plant = group.start('quarter_car_plant', node_argv('quarter_car_plant', scenario,
+                                                               args=['-p', 'min_state_subscribers:=3']))
+            deadline = time.monotonic() + BOUND_S
+            while plant.returncode is None and time.monotonic() < deadline:
+                executor.spin_once(timeout_sec=0.01)
+            executor.remove_node(node)
+            node.destroy_node()
+            codes = group.wait(BOUND_S, fail_fast=False)
+        executor.shutdown()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+    assert codes['quarter_car_plant'] == 0 and codes['bag_recorder'] == 0, codes
+    assert sent['n'] > 100, sent
+    log = actuator.stderr_text()
+    assert '/controller/command: message rejected' in log, log
+    assert log.count('message rejected') == 1  # said once; the rest are counted
+    raw = read_raw(bag)
+    forces = [m.position[list(m.name).index('force')] for _, _, m in raw['/actuator/state']]
+    assert forces and all(math.isfinite(f) and abs(f) <= 3000.0 for f in forces)
+    states = [v for _, _, m in raw['/plant/state'] for v in (*m.position, *m.velocity)]
+    assert states and all(math.isfinite(v) for v in states)
+    assert recorder.returncode == 0
