@@ -265,3 +265,40 @@ def test_nan_and_out_of_range_commands_are_rejected_and_never_reach_the_force(tm
     states = [v for _, _, m in raw['/plant/state'] for v in (*m.position, *m.velocity)]
     assert states and all(math.isfinite(v) for v in states)
     assert recorder.returncode == 0
+
+
+def test_stalled_controller_resumes_on_the_newest_state_not_a_backlog(tmp_path: Path) -> None:
+    """The controller is stopped for 2 s (SIGSTOP) and continued. Meanwhile the actuator goes
+    passive (stale command); afterwards the controller answers the newest states (latest-value
+    inputs: no 2 s backlog worked through), the actuator follows commands again after its
+    recovery count, and no command received after the resume answers a state older than 0.2 s."""
+    scenario = short_scenario(tmp_path / 'rt.yaml', {
+        '/**': {'loop_mode': 'real_time', 'duration_s': 60.0, 'start_timeout_s': 15.0},
+        '/**/road_generator': {'profile': 'sine', 'sine_amplitude_m': 0.02, 'sine_frequency_hz': 1.2},
+        '/**/controller': {'type': 'skyhook'},
+    })
+    bag = tmp_path / 'bag'
+    with ProcessGroup(tmp_path / 'logs') as group:
+        run = start_graph(group, scenario, bag)
+        plant, controller, actuator = (run.processes[n] for n in ('quarter_car_plant', 'controller', 'actuator'))
+        deadline = time.monotonic() + 30.0
+        while 'peers matched' not in plant.stderr_text() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(2.0)
+        controller.popen.send_signal(signal.SIGSTOP)
+        time.sleep(2.0)
+        resumed_ns = time.time_ns()
+        controller.popen.send_signal(signal.SIGCONT)
+        deadline = time.monotonic() + 20.0
+        while '-> ok' not in actuator.stderr_text() and time.monotonic() < deadline:
+            time.sleep(0.1)
+        time.sleep(1.0)
+        group.stop_all()
+    log = actuator.stderr_text()
+    assert '/controller/command: stale' in log and '-> passive' in log, log
+    assert '/controller/command: fresh again' in log and '-> ok' in log, log
+    raw = read_raw(bag)
+    late = [(t - m.header.stamp.sec * 1_000_000_000 - m.header.stamp.nanosec) / 1e9
+            for t, _, m in raw['/controller/command'] if t > resumed_ns + 200_000_000]
+    assert late, 'no command after the resume'
+    assert max(late) < 0.2, f'a command after the resume answered a state {max(late):.3f} s old'
