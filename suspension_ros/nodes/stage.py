@@ -433,6 +433,9 @@ class ResponderStage(LoopStage):
                 self.finish_run(EXIT_FAILURE, f'no step started within start_timeout_s = '
                                 f'{self.shared.start_timeout_s} s; waited for: {"; ".join(self.waiting_for())}')
             return
+        if not self.lock_step:
+            # An answerer is not woken by a source that went silent: say so from here.
+            self.stale_inputs([self.TRIGGER])
         # Real time answers only the states that arrive (the newest, not every one), so a bounded
         # run ends when the stage's source has gone rather than after exactly N answers. A
         # source that left well before the run's duration had passed (by the stamps it sent)
