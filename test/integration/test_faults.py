@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from graph_fixtures import ProcessGroup, node_argv, read_raw, short_scenario, start_graph
+from graph_fixtures import NodeProcess, ProcessGroup, node_argv, read_raw, short_scenario, start_graph
 from suspension_ros.nodes.entry import EXIT_FAILURE
 
 pytestmark = pytest.mark.integration
@@ -29,6 +29,13 @@ def own_domain(monkeypatch: pytest.MonkeyPatch) -> None:
     session = os.environ.get('ROS_DOMAIN_ID')
     choices = [d for d in range(1, 101) if str(d) != session]
     monkeypatch.setenv('ROS_DOMAIN_ID', str(random.SystemRandom().choice(choices)))
+
+
+def _wait_for_line(proc: NodeProcess, text: str, timeout_s: float) -> None:
+    """Poll ``proc``'s stderr until it holds ``text`` or ``timeout_s`` passed (the test's asserts say which)."""
+    deadline = time.monotonic() + timeout_s
+    while text not in proc.stderr_text() and time.monotonic() < deadline:
+        time.sleep(0.1)
 
 
 @pytest.mark.parametrize('node', ['controller', 'actuator', 'road_generator'])
@@ -164,14 +171,10 @@ def test_killed_controller_real_time_actuator_goes_passive_within_the_fault_tole
     with ProcessGroup(tmp_path / 'logs') as group:
         run = start_graph(group, scenario, bag)
         plant, controller, actuator = (run.processes[n] for n in ('quarter_car_plant', 'controller', 'actuator'))
-        deadline = time.monotonic() + 30.0
-        while 'peers matched' not in plant.stderr_text() and time.monotonic() < deadline:
-            time.sleep(0.1)
+        _wait_for_line(plant, 'peers matched', 30.0)
         time.sleep(2.5)
         controller.popen.send_signal(signal.SIGKILL)
-        deadline = time.monotonic() + 20.0
-        while 'passive' not in actuator.stderr_text() and time.monotonic() < deadline:
-            time.sleep(0.1)
+        _wait_for_line(actuator, 'passive', 20.0)
         time.sleep(1.0)
         group.stop_all()  # SIGINT: the recorder closes the bag
     log = actuator.stderr_text()
@@ -202,9 +205,7 @@ def test_killed_controller_lock_step_ends_the_run_naming_the_missing_topic(tmp_p
         procs = {n: group.start(n, node_argv(n, scenario)) for n in ('road_generator', 'controller', 'actuator')}
         procs['quarter_car_plant'] = group.start(
             'quarter_car_plant', node_argv('quarter_car_plant', scenario, args=['-p', 'min_state_subscribers:=2']))
-        deadline = time.monotonic() + 30.0
-        while 'peers matched' not in procs['quarter_car_plant'].stderr_text() and time.monotonic() < deadline:
-            time.sleep(0.1)
+        _wait_for_line(procs['quarter_car_plant'], 'peers matched', 30.0)
         time.sleep(1.0)
         procs['controller'].popen.send_signal(signal.SIGKILL)
         deadline = time.monotonic() + BOUND_S
@@ -295,17 +296,13 @@ def test_stalled_controller_resumes_on_the_newest_state_not_a_backlog(tmp_path: 
     with ProcessGroup(tmp_path / 'logs') as group:
         run = start_graph(group, scenario, bag)
         plant, controller, actuator = (run.processes[n] for n in ('quarter_car_plant', 'controller', 'actuator'))
-        deadline = time.monotonic() + 30.0
-        while 'peers matched' not in plant.stderr_text() and time.monotonic() < deadline:
-            time.sleep(0.1)
+        _wait_for_line(plant, 'peers matched', 30.0)
         time.sleep(2.0)
         controller.popen.send_signal(signal.SIGSTOP)
         time.sleep(2.0)
         resumed_ns = time.time_ns()
         controller.popen.send_signal(signal.SIGCONT)
-        deadline = time.monotonic() + 20.0
-        while '-> ok' not in actuator.stderr_text() and time.monotonic() < deadline:
-            time.sleep(0.1)
+        _wait_for_line(actuator, '-> ok', 20.0)
         time.sleep(1.0)
         group.stop_all()
     log = actuator.stderr_text()
@@ -329,14 +326,10 @@ def test_killed_actuator_real_time_plant_applies_no_actuator_force(tmp_path: Pat
         procs = {n: group.start(n, node_argv(n, scenario)) for n in ('road_generator', 'controller', 'actuator')}
         plant = group.start('quarter_car_plant', node_argv('quarter_car_plant', scenario,
                                                            args=['-p', 'min_state_subscribers:=2']))
-        deadline = time.monotonic() + 30.0
-        while 'peers matched' not in plant.stderr_text() and time.monotonic() < deadline:
-            time.sleep(0.1)
+        _wait_for_line(plant, 'peers matched', 30.0)
         time.sleep(1.5)
         procs['actuator'].popen.send_signal(signal.SIGKILL)
-        deadline = time.monotonic() + 20.0
-        while '/actuator/state: stale' not in plant.stderr_text() and time.monotonic() < deadline:
-            time.sleep(0.1)
+        _wait_for_line(plant, '/actuator/state: stale', 20.0)
         group.stop_all()
     log = plant.stderr_text()
     assert 1 <= log.count('/actuator/state: stale') <= 3, log  # per transition, not per period
@@ -360,14 +353,10 @@ def test_killed_node_real_time_its_peers_say_so_once(victim: str, watcher: str, 
         procs = {n: group.start(n, node_argv(n, scenario)) for n in ('road_generator', 'controller', 'actuator')}
         procs['quarter_car_plant'] = group.start(
             'quarter_car_plant', node_argv('quarter_car_plant', scenario, args=['-p', 'min_state_subscribers:=2']))
-        deadline = time.monotonic() + 30.0
-        while 'peers matched' not in procs['quarter_car_plant'].stderr_text() and time.monotonic() < deadline:
-            time.sleep(0.1)
+        _wait_for_line(procs['quarter_car_plant'], 'peers matched', 30.0)
         time.sleep(1.5)
         procs[victim].popen.send_signal(signal.SIGKILL)
-        deadline = time.monotonic() + 20.0
-        while expected not in procs[watcher].stderr_text() and time.monotonic() < deadline:
-            time.sleep(0.1)
+        _wait_for_line(procs[watcher], expected, 20.0)
         time.sleep(0.5)
         group.stop_all()
     log = procs[watcher].stderr_text()

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import itertools
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import pytest
@@ -47,24 +47,6 @@ def spin_until(executor: Any, condition: Callable[[], Any], what: str, timeout_s
 
 def unique(prefix: str) -> str:
     return f'{prefix}_{next(_names)}'
-
-
-@pytest.fixture(scope='module')
-def context() -> Iterator[Context]:
-    ctx = Context()
-    rclpy.init(args=[], context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
-@pytest.fixture
-def executor(context: Context) -> Iterator[LeanExecutor]:
-    ex = LeanExecutor(context=context)
-    yield ex
-    for node in ex.get_nodes():
-        ex.remove_node(node)
-        node.destroy_node()
-    ex.shutdown()
 
 
 @pytest.fixture

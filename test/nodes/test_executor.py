@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import itertools
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from typing import Any
 
 import pytest
@@ -48,24 +48,6 @@ def spin_for(executor: Any, seconds: float) -> None:
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         executor.spin_once(timeout_sec=0.01)
-
-
-@pytest.fixture(scope='module')
-def context() -> Iterator[Context]:
-    ctx = Context()
-    rclpy.init(args=[], context=ctx)
-    yield ctx
-    rclpy.try_shutdown(context=ctx)
-
-
-@pytest.fixture
-def executor(context: Context) -> Iterator[LeanExecutor]:
-    ex = LeanExecutor(context=context)
-    yield ex
-    for node in ex.get_nodes():
-        ex.remove_node(node)
-        node.destroy_node()
-    ex.shutdown()
 
 
 @pytest.fixture
