@@ -9,7 +9,11 @@ compute step and its messages:
 - when it runs: lock-step on the step's complete inputs; real time on each new trigger input
   (``trigger: message``, the default) or on its own 1 kHz steady timer (``trigger: timer``);
 - stamping (lock-step ``k * dt`` exactly; real time the stamp of the input it answers), step
-  counting, finishing, the start deadline, and the cap on a measured real-time step.
+  counting, finishing, the start deadline, and the cap on a measured real-time step;
+- the fail-safe side: inputs checked for plausibility (rejected ones counted and treated as
+  missing), a watchdog per input in real time (stale after ``input_deadline_s``), the lock-step
+  step timeout, peers that leave, duplicate publishers, and the node's health on
+  ``/diagnostics`` (docs/reliability.md).
 
 The plant is the one stage that owns the cycle (:class:`ClockOwnerStage`); the others answer it
 (:class:`ResponderStage`).
