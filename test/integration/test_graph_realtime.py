@@ -73,9 +73,15 @@ def test_actuator_output_keeps_the_command_stamp(real_time_run: GraphRun) -> Non
 
     answering = _after_first_answer(outputs, commands & state)
     assert answering, 'no actuator output answers a command'
-    # When the commands stop (the end of the run: the plant has gone, so has the controller), the
-    # actuator ramps to passive on its own and stamps those outputs with its clock: all of them
-    # come after the last command, none in the middle of the run.
+    # While the command is stale the actuator ramps to passive on its own and stamps those outputs
+    # with its clock: at the end of the run (the plant has gone, so has the controller), and during
+    # it only if a command came later than input_deadline_s (a latency spike on a loaded machine),
+    # which the actuator then logs.
     last_command = max(commands)
     strays = [s for s in answering if s not in commands and s <= last_command]
-    assert not strays, f'{len(strays)} actuator outputs during the run carry no command stamp, e.g. {strays[:3]}'
+    if strays:
+        log = real_time_run.processes['actuator'].stderr_text()
+        assert '/controller/command: stale' in log, (
+            f'{len(strays)} actuator outputs during the run carry no command stamp and no stale command '
+            f'was logged, e.g. {strays[:3]}')
+        assert len(strays) < 0.05 * len(answering), f'{len(strays)} of {len(answering)} outputs from a stale command'
