@@ -220,12 +220,18 @@ class BagRecorderNode(LoopNodeBase):
         write = self.writer.write
         lock_step = self.lock_step
 
+        last_ns = [0]
+
         def callback(data: bytes, info: dict[str, Any]) -> None:
             # A message proves a publisher existed, even one that came and went between two checks.
             self._seen_publishers = True
             # Real time: when DDS received it (the system clock, like the node clock), not when it
-            # was polled.
-            stamp = cdr_stamp_ns(data) if lock_step else info['received_timestamp']
+            # was polled; never before the previous message of the topic: a reliable reader hands
+            # a retransmitted sample over in order, but it was received after the ones behind it.
+            if lock_step:
+                stamp = cdr_stamp_ns(data)
+            else:
+                stamp = last_ns[0] = max(info['received_timestamp'], last_ns[0])
             try:
                 write(connection, stamp, data)
             except BagWriteError:
