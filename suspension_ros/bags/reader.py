@@ -104,7 +104,7 @@ _MAX_PADDING_BYTES = 7
 
 
 def deserialize_cdr_tolerant(store: Typestore, rawdata: bytes | memoryview, msgtype: str) -> tuple[object, bool]:
-    """Deserialise a CDR message, accepting the trailing padding rclpy adds (DESIGN.md section 6).
+    """Deserialise a CDR message, accepting the trailing padding rclpy adds.
 
     rclpy (Fast CDR) aligns the elements of an empty trailing ``float64[]`` (a JointState with
     ``effort=[]``) to 8 bytes, so the buffer carries 4 bytes after the last sequence length that

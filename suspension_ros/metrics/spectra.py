@@ -10,7 +10,7 @@
   where the estimate can be trusted (gamma^2 near 1: linear and noise free). Use a broadband
   input: a random road or a sweep covering the band.
 - Band RMS: ``sqrt(int_{f_lo}^{f_hi} G(f) df)`` (trapezoid on the Welch bins), e.g. the primary
-  ride band 0.5-5 Hz and the secondary ride band 5-25 Hz (DESIGN.md section 9).
+  ride band 0.5-5 Hz and the secondary ride band 5-25 Hz.
 
 Segments default to ``segment_s = 10 s`` (0.1 Hz resolution), clipped to the record length.
 """

@@ -139,7 +139,7 @@ def piecewise_reference(road_fn: RoadFn, controller: str, dt: float, n: int) -> 
 
     Per step k: road sample (z, v) at t_k held as z + v (t - t_k); demand u_k = -c_sky v_s(t_k)
     (skyhook) or 0; actuator lag advanced exactly over the step, F_k+1 = u_k + (F_k - u_k)
-    exp(-dt / tau), and F_k+1 held over [t_k, t_k+1] (the lock-step protocol of DESIGN 3).
+    exp(-dt / tau), and F_k+1 held over [t_k, t_k+1] (the lock-step protocol).
     """
     xs = np.zeros((n, 4))
     tire = np.zeros(n)

@@ -1,4 +1,4 @@
-"""Scenario loader: ROS 2 params-file semantics offline (DESIGN section 5), errors users can act on."""
+"""Scenario loader: ROS 2 params-file semantics offline, errors users can act on."""
 
 from __future__ import annotations
 
