@@ -115,5 +115,5 @@ def test_energy_drift_scales_like_dt5(runs: dict[float, RunRecord]) -> None:
     losses = {dt: (energy(r)[0] - energy(r)[-1]) / energy(r)[0] for dt, r in runs.items()}
     ratio = losses[0.001] / losses[0.0005]
     assert ratio == pytest.approx(32.0, rel=0.02)
-    # And it is no worse than RK4's state error order (the brief's dt^4 expectation): > 16.
+    # And it is no worse than RK4's state error order (a dt^4 expectation): > 16.
     assert ratio > 16.0

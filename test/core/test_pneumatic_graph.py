@@ -1,6 +1,6 @@
 """The pneumatic corner through the node graph (lock-step) gives the offline pressure and force exactly.
 
-Issue 5 item 5 (pneumatic part): the actuator node publishes ``actuator/pressure/air`` from the
+The actuator node publishes ``actuator/pressure/air`` from the
 model's ``pressures_pa`` and the recorder records it when the scenario lists it. Starts the five
 node processes with ``suspension-launch`` (a few seconds), so it is an integration test.
 """

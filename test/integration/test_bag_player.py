@@ -1,6 +1,6 @@
 """``bag_player``: the playback schedule and topic matching (no ROS), and a replay into a controller.
 
-Issue 6 item 8: replaying a lock-step run's plant data into a controller node reproduces the
+Replaying a lock-step run's plant data into a controller node reproduces the
 recorded commands. The player sends the bag's raw CDR unchanged and the controller syncs its
 inputs on their stamps, so the commands must be the same bytes, at any playback rate.
 """

@@ -1,6 +1,6 @@
 """Every controller family, road family and plant-element scenario of config/ through the graph.
 
-Issue 4 item 5: each runs through the node graph in lock-step from its YAML and gives the offline
+Each runs through the node graph in lock-step from its YAML and gives the offline
 loop's numbers (one run per family, not per parameter). Each file is shortened to 0.6 s with its
 road feature moved to 0.1 s, so the interesting part of the run is inside the recorded window.
 """
