@@ -26,6 +26,7 @@ from typing import Sequence
 NS_PER_S = 1_000_000_000
 _LE_HEADER = b'\x00\x01\x00\x00'
 _STAMP = struct.Struct('<iI')
+_STAMP_BE = struct.Struct('>iI')
 
 
 class CdrError(ValueError):
@@ -304,8 +305,13 @@ def encode_clock(stamp_ns: int) -> bytes:
     return _LE_HEADER + _STAMP.pack(*_split_stamp(stamp_ns))
 
 
-def decode_stamp(data: bytes) -> int:
-    """The stamp at the start of a message with a Header (or of a Clock), ns."""
-    r = _Reader(data)
-    sec, nanosec = r.unpack('iI', 8, 4)
+def decode_stamp(data: bytes | memoryview) -> int:
+    """The stamp at the start of a message with a Header (or of a Clock), ns.
+
+    builtin_interfaces/Time follows the 4-byte encapsulation header right away, so no field is
+    parsed: the recorder and the benchmark read it for every message.
+    """
+    if len(data) < 12 or data[0] != 0 or data[1] not in (0, 1):
+        raise CdrError(f'not a plain-CDR message with a stamp ({len(data)} bytes)')
+    sec, nanosec = (_STAMP if data[1] == 1 else _STAMP_BE).unpack_from(data, 4)
     return sec * NS_PER_S + nanosec

@@ -18,11 +18,12 @@ from rosbags.rosbag2 import Reader
 from suspension_ros import contract
 from suspension_ros.benchmarking.processes import ChildResult, MachineSamples
 from suspension_ros.benchmarking.stats import (
-    NS_PER_S, achieved_rate_hz, cdr_stamp_ns, cpu_percent, cpu_seconds_between, first_answer_latency_ns,
+    NS_PER_S, achieved_rate_hz, cpu_percent, cpu_seconds_between, first_answer_latency_ns,
     finished_counts, first_answers, in_window, loss_by_topic, machine_busy_cores, stage_latencies_ns, parse_ros_log_line,
     period_stats, sequence_loss, sequence_rate_hz, summary_ms,
 )
 from suspension_ros.benchmarking.timing import loop_timing_stats
+from suspension_ros.cdr import decode_stamp
 
 #: Topic -> the node that publishes it.
 PUBLISHER = {
@@ -57,7 +58,7 @@ def read_bag_streams(path: Path) -> dict[str, Stream]:
     rows: dict[str, list[tuple[int, int]]] = {}
     with Reader(path) as reader:
         for connection, log_time, raw in reader.messages():
-            rows.setdefault(connection.topic.lstrip('/'), []).append((log_time, cdr_stamp_ns(raw)))
+            rows.setdefault(connection.topic.lstrip('/'), []).append((log_time, decode_stamp(raw)))
     out = {}
     for topic, r in rows.items():
         a = np.array(r, dtype=np.int64)

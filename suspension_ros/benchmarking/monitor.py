@@ -36,7 +36,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from sensor_msgs.msg import Imu, JointState
 
-from suspension_ros.benchmarking.stats import cdr_stamp_ns
+from suspension_ros.cdr import decode_stamp
 from suspension_ros.contract import LOOP_TOPICS
 
 _CLASSES = {'sensor_msgs/msg/JointState': JointState, 'sensor_msgs/msg/Imu': Imu}
@@ -69,7 +69,7 @@ class MonitorNode(Node):
 
         def callback(data: bytes, info: dict) -> None:
             append((
-                index, info['publication_sequence_number'] or 0, cdr_stamp_ns(data),
+                index, info['publication_sequence_number'] or 0, decode_stamp(data),
                 info['source_timestamp'], info['received_timestamp'], now(),
             ))
 

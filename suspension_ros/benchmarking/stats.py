@@ -7,7 +7,6 @@ returns numbers; nothing here reads a clock, so the unit tests run on synthetic 
 from __future__ import annotations
 
 import re
-import struct
 from dataclasses import asdict, dataclass
 from typing import Any, Sequence
 
@@ -273,16 +272,6 @@ def parse_ros_log_line(line: str) -> tuple[str, int, str, str] | None:
         return None
     frac = (m['frac'] + '000000000')[:9]
     return m['severity'], int(m['sec']) * NS_PER_S + int(frac), m['name'], m['msg']
-
-
-def cdr_stamp_ns(data: bytes | memoryview) -> int:
-    """The builtin_interfaces/Time at the start of a CDR message (Header.stamp), in ns.
-
-    It follows the 4-byte encapsulation header, whose second byte gives the byte order (1: little).
-    """
-    order = '<' if data[1] == 1 else '>'
-    sec, nanosec = struct.unpack_from(order + 'iI', data, 4)
-    return sec * NS_PER_S + nanosec
 
 
 def ratio(a: float, b: float) -> float:

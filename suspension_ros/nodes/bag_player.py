@@ -44,12 +44,13 @@ from rosgraph_msgs.msg import Clock
 from suspension_ros.bags.typestore import typestore
 from suspension_ros.bags.errors import BagError
 from suspension_ros.bags.writer import absolute_topic_name
+from suspension_ros.cdr import decode_stamp
 from suspension_ros.contract import CLOCK
 from suspension_ros.core.errors import ParameterError
 from suspension_ros.core.parameters import specs_of
 from suspension_ros.core.scenario import PlayerParams
 from suspension_ros.nodes import messages
-from suspension_ros.nodes.bag_recorder import cdr_stamp_ns, topic_type
+from suspension_ros.nodes.bag_recorder import topic_type
 from suspension_ros.nodes.base import LoopNodeBase
 from suspension_ros.nodes.entry import EXIT_FAILURE, run_node
 from suspension_ros.nodes.parameters import declare_group
@@ -319,7 +320,7 @@ class BagPlayerNode(LoopNodeBase):
 
     def _on_pace(self, data: bytes) -> None:
         """The consumer got as far as this stamp: let playback run up to it plus the lead."""
-        stamp = cdr_stamp_ns(data)
+        stamp = decode_stamp(data)
         if self._pace_ns is None or stamp > self._pace_ns:
             self._pace_ns = stamp
         if self._paced_out and self._play_timer is not None and not self.done:

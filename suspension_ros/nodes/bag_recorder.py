@@ -24,7 +24,6 @@ message definition and type hash embedded, so ``ros2 bag``, Foxglove and ``rosba
 from __future__ import annotations
 
 import array
-import struct
 import sys
 import time
 from pathlib import Path
@@ -41,6 +40,7 @@ from sensor_msgs.msg import FluidPressure, Imu, JointState
 
 from suspension_ros.bags import CUSTOM_GRAVITY, CUSTOM_SCENARIO_YAML, CUSTOM_STATIC_TIRE_LOAD
 from suspension_ros.bags.writer import BagWriteError, DurableBagWriter
+from suspension_ros.cdr import decode_stamp
 from suspension_ros.contract import CLOCK, FLUID_PRESSURE_TYPE, LOOP_TOPICS, PLANT_STATE, pressure_topic
 from suspension_ros.core.scenario import RecorderParams, node_specs
 from suspension_ros.nodes.base import LoopNodeBase
@@ -84,18 +84,6 @@ def _plain(value: Any) -> Any:
     if isinstance(value, (tuple, list, array.array)):
         return list(value)
     return value
-
-
-def cdr_stamp_ns(data: bytes) -> int:
-    """The stamp at the start of a CDR message (Header.stamp or Clock.clock), in ns.
-
-    Both the header of sensor_msgs and rosgraph_msgs/Clock begin with builtin_interfaces/Time
-    (int32 sec, uint32 nanosec) right after the 4-byte encapsulation header, whose second byte
-    says the byte order (1: little endian).
-    """
-    order = '<' if data[1] == 1 else '>'
-    sec, nanosec = struct.unpack_from(order + 'iI', data, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 class BagRecorderNode(LoopNodeBase):
@@ -229,7 +217,7 @@ class BagRecorderNode(LoopNodeBase):
             # was polled; never before the previous message of the topic: a reliable reader hands
             # a retransmitted sample over in order, but it was received after the ones behind it.
             if lock_step:
-                stamp = cdr_stamp_ns(data)
+                stamp = decode_stamp(data)
             else:
                 stamp = last_ns[0] = max(info['received_timestamp'], last_ns[0])
             try:

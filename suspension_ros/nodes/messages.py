@@ -8,7 +8,6 @@ encapsulation) is read with rclpy's deserialiser instead.
 
 from __future__ import annotations
 
-from builtin_interfaces.msg import Time
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import Imu, JointState
 
@@ -16,11 +15,6 @@ from suspension_ros import cdr
 from suspension_ros.contract import JointStateFields, joint_state_fields
 
 NS_PER_S = cdr.NS_PER_S
-
-
-def time_msg(stamp_ns: int) -> Time:
-    """builtin_interfaces/Time of an integer nanosecond stamp (exact)."""
-    return Time(sec=stamp_ns // NS_PER_S, nanosec=stamp_ns % NS_PER_S)
 
 
 def stamp_ns_of(msg: JointState | Imu) -> int:

@@ -57,7 +57,7 @@ EARLY_END_MARGIN = 0.25
 
 @dataclass
 class HeldInput:
-    """Real time: the newest value of an input (zero-order hold), with its stamp and arrival.
+    """Real time: the newest value of an input (zero-order hold) and its stamp.
 
     Attributes
     ----------
@@ -65,13 +65,10 @@ class HeldInput:
         The converted value (its initial value until a message arrived).
     stamp_ns : int or None
         Header stamp of the newest message, ns; None before the first one.
-    received_ns : int or None
-        Steady-clock time of its arrival, ns.
     """
 
     value: Any
     stamp_ns: int | None = None
-    received_ns: int | None = None
 
 
 class LoopStage(LoopNodeBase):
@@ -172,9 +169,8 @@ class LoopStage(LoopNodeBase):
         held = self.held[name]
         held.value = value
         held.stamp_ns = stamp_ns
-        held.received_ns = now = self.steady_ns()
         # Stamps are the sender's system clock (this machine's in a corner's graph): the age on arrival.
-        self.watchdogs[name].feed(now, time.time_ns() - stamp_ns)
+        self.watchdogs[name].feed(self.steady_ns(), time.time_ns() - stamp_ns)
         self.real_time_input(name)
 
     # -- fail-safe -------------------------------------------------------------------------------
@@ -310,7 +306,7 @@ class LoopStage(LoopNodeBase):
             self.finish_run(EXIT_FAILURE, 'duplicate publishers: ' + '; '.join(duplicates))
         now = self.steady_ns()
         ages = {} if self.lock_step else {
-            name: None if h.received_ns is None else (now - h.received_ns) / 1e9 for name, h in self.held.items()
+            name: None if (age := w.age_ns(now)) is None else age / 1e9 for name, w in self.watchdogs.items()
         }
         report = self.counters.report(
             period_s, with_saturation=self.reports_saturation,

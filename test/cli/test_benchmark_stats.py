@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from suspension_ros.benchmarking.stats import (
-    achieved_rate_hz, cdr_stamp_ns, cpu_percent, cpu_seconds_between, first_answer_latency_ns, first_answers,
+    achieved_rate_hz, cpu_percent, cpu_seconds_between, first_answer_latency_ns, first_answers,
     machine_busy_cores, parse_proc_stat, parse_proc_stat_machine, parse_ros_log_line, period_stats, ratio,
     sequence_loss, sequence_rate_hz, stage_latencies_ns, summary_ms,
 )
+from suspension_ros.cdr import decode_stamp
 
 MS = 1_000_000
 
@@ -149,7 +150,7 @@ def test_parse_ros_log_line() -> None:
 def test_cdr_stamp_of_both_byte_orders(little: bool) -> None:
     order = '<' if little else '>'
     data = bytes([0, 1 if little else 0, 0, 0]) + struct.pack(order + 'iI', 12, 345_000_000) + b'\0' * 8
-    assert cdr_stamp_ns(data) == 12_345_000_000
+    assert decode_stamp(data) == 12_345_000_000
 
 
 def test_ratio() -> None:

@@ -20,6 +20,12 @@ from suspension_ros.nodes.entry import EXIT_FAILURE
 pytestmark = pytest.mark.integration
 
 BOUND_S = 60.0
+#: A long real-time skyhook run on a 1.2 Hz, 2 cm sine road: the actuator always has force to give.
+SKYHOOK_ON_A_SINE = {
+    '/**': {'loop_mode': 'real_time', 'duration_s': 60.0, 'start_timeout_s': 15.0},
+    '/**/road_generator': {'profile': 'sine', 'sine_amplitude_m': 0.02, 'sine_frequency_hz': 1.2},
+    '/**/controller': {'type': 'skyhook'},
+}
 
 
 @pytest.fixture(autouse=True)
@@ -162,11 +168,7 @@ def test_killed_controller_real_time_actuator_goes_passive_within_the_fault_tole
     constants) + a margin for this loaded machine. Nothing is asserted about rates."""
     fs_deadline_s, ramp_rate, max_force, tau = 0.010, 5.0e4, 3000.0, 0.005
     margin_s = 0.5
-    scenario = short_scenario(tmp_path / 'rt.yaml', {
-        '/**': {'loop_mode': 'real_time', 'duration_s': 60.0, 'start_timeout_s': 15.0},
-        '/**/road_generator': {'profile': 'sine', 'sine_amplitude_m': 0.02, 'sine_frequency_hz': 1.2},
-        '/**/controller': {'type': 'skyhook'},
-    })
+    scenario = short_scenario(tmp_path / 'rt.yaml', SKYHOOK_ON_A_SINE)
     bag = tmp_path / 'bag'
     with ProcessGroup(tmp_path / 'logs') as group:
         run = start_graph(group, scenario, bag)
@@ -287,11 +289,7 @@ def test_stalled_controller_resumes_on_the_newest_state_not_a_backlog(tmp_path: 
     passive (stale command); afterwards the controller answers the newest states (latest-value
     inputs: no 2 s backlog worked through), the actuator follows commands again after its
     recovery count, and no command received after the resume answers a state older than 0.2 s."""
-    scenario = short_scenario(tmp_path / 'rt.yaml', {
-        '/**': {'loop_mode': 'real_time', 'duration_s': 60.0, 'start_timeout_s': 15.0},
-        '/**/road_generator': {'profile': 'sine', 'sine_amplitude_m': 0.02, 'sine_frequency_hz': 1.2},
-        '/**/controller': {'type': 'skyhook'},
-    })
+    scenario = short_scenario(tmp_path / 'rt.yaml', SKYHOOK_ON_A_SINE)
     bag = tmp_path / 'bag'
     with ProcessGroup(tmp_path / 'logs') as group:
         run = start_graph(group, scenario, bag)
