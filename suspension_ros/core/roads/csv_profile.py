@@ -156,6 +156,11 @@ class CsvRoad:
         return cls(d, h, speed_m_s, start_time_s, source=str(resolve_csv_path(csv_path)))
 
     @property
+    def points(self) -> tuple[np.ndarray, np.ndarray]:
+        """The points read: distances (m) and heights (m), shape (N,) each (copies)."""
+        return np.array(self._d), np.array(self._h)
+
+    @property
     def length_m(self) -> float:
         """Distance from the first to the last point, m."""
         return self._d[-1] - self._d[0]

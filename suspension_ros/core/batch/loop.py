@@ -1,0 +1,159 @@
+"""The closed loop of a group of variants, stepped together as ``simulate`` steps one scenario.
+
+Per step k, for all N variants at once, in the order of :class:`~suspension_ros.core.
+closed_loop.ClosedLoop.step`:
+
+1. frame k holds the plant state at t_k and its outputs (written by the plant's step k - 1);
+2. the road sample of t_k goes into it (sampled for every step before the loop:
+   :mod:`suspension_ros.core.batch.roads`, once per distinct road); the controller writes its
+   command from the measurements of step k; the actuator its force over [t_k, t_k+1];
+3. the plant integrates to t_k+1 and writes the state and outputs into frame k + 1.
+
+Every model is a vectorised form (:mod:`~suspension_ros.core.batch.plant`,
+:mod:`~suspension_ros.core.batch.controllers`, :mod:`~suspension_ros.core.batch.actuators`), a
+handful of numpy operations on arrays of N values per step; the frames go to the records every
+:data:`~suspension_ros.core.batch.recording.FRAMES_PER_FLUSH` steps.
+
+Divergence: numpy's warnings are off inside the loop, and a variant whose values stop being
+finite goes on as NaN without touching the others. It is found cheaply, not per value: NaN and
+infinity stay in the state once they are there (every model passes them on), so at each store
+the last frame stored and the state after it, and every command stored, are tested; a
+variant with a non-finite value there (or a gas spring at zero volume, whose values are not the
+scalar plant's) is *flagged*: its record is not made, and the caller runs it one by one, where
+``simulate`` raises its :class:`~suspension_ros.core.closed_loop.DivergenceError` with the step,
+time and variables as it would alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Hashable, Sequence
+
+import numpy as np
+
+from suspension_ros.core.actuators.params import ActuatorParams
+from suspension_ros.core.batch import frame as fr
+from suspension_ros.core.batch.actuators import (
+    BatchActuator,
+    BatchIdealActuator,
+    BatchSemiActiveDamper,
+)
+from suspension_ros.core.batch.controllers import make_batch_controller
+from suspension_ros.core.batch.plant import BatchQuarterCar
+from suspension_ros.core.batch.recording import (
+    FRAMES_PER_FLUSH,
+    RecordBlock,
+    loop_times_s,
+    make_records,
+    read_only,
+)
+from suspension_ros.core.batch.roads import sample_road
+from suspension_ros.core.batch.variants import Variant
+from suspension_ros.core.run_record import RunRecord
+from suspension_ros.core.units import NS_PER_S
+
+
+@dataclass
+class GroupResult:
+    """What a group's run gives: a record per variant, or None where it was flagged."""
+
+    records: list[RunRecord | None]
+    #: Variants whose values left the finite numbers (or their elements' domain), bool (N,).
+    flagged: np.ndarray
+    #: Steps in which some variant's tire left the road within the step (stage path taken).
+    clamped_steps: int
+
+
+def make_batch_actuator(params: Sequence[ActuatorParams], dt_s: float) -> BatchActuator:
+    """The vectorised actuator of N variants of one type (``ideal`` or ``semi_active``)."""
+    types = {p.type for p in params}
+    if types == {'ideal'}:
+        return BatchIdealActuator(params, dt_s)
+    if types == {'semi_active'}:
+        return BatchSemiActiveDamper(params, dt_s)
+    raise ValueError(f'make_batch_actuator: no vectorised form for actuator types {types}')
+
+
+class _Roads:
+    """The road samples of every step, per distinct road, and how a step fills its frame."""
+
+    def __init__(self, variants: Sequence[Variant], time_s: np.ndarray) -> None:
+        keys: dict[Hashable, int] = {}
+        columns: list[tuple[np.ndarray, np.ndarray]] = []
+        index = []
+        for v in variants:
+            if v.road_key not in keys:
+                keys[v.road_key] = len(columns)
+                h, r = sample_road(v.road, time_s)
+                columns.append((read_only(h), read_only(r)))
+            index.append(keys[v.road_key])
+        #: Each variant's (heights, rates), shape (n,) each, shared read-only arrays.
+        self.per_variant = [columns[i] for i in index]
+        self._one = len(columns) == 1
+        if self._one:
+            self._h, self._r = (c.tolist() for c in columns[0])
+        else:
+            # Time-major (n, distinct roads): a step reads one row of each.
+            self._h2 = np.stack([c[0] for c in columns], axis=1)
+            self._r2 = np.stack([c[1] for c in columns], axis=1)
+            self._index = np.array(index)
+
+    def fill(self, k: int, frame: np.ndarray) -> None:
+        """Write the road of step k into rows ZR and VR of ``frame``."""
+        if self._one:
+            frame[fr.ZR].fill(self._h[k])
+            frame[fr.VR].fill(self._r[k])
+        else:
+            np.take(self._h2[k], self._index, out=frame[fr.ZR])
+            np.take(self._r2[k], self._index, out=frame[fr.VR])
+
+
+def run_group(variants: Sequence[Variant]) -> GroupResult:
+    """Run the variants of one group (same :attr:`Variant.group`) together; module docstring."""
+    first = variants[0]
+    dt_ns, n_steps = first.dt_ns, first.n_steps
+    if any(v.group != first.group for v in variants):
+        raise ValueError('run_group: the variants are not of one group')
+    dt_s = dt_ns / NS_PER_S
+    scenarios = [v.scenario for v in variants]
+    n = len(variants)
+    time_s = loop_times_s(n_steps, dt_ns)
+    roads = _Roads(variants, time_s)
+    plant = BatchQuarterCar([s.plant for s in scenarios], dt_s)
+    controller = make_batch_controller(
+        [s.controller for s in scenarios], [v.law for v in variants], dt_s
+    )
+    actuator = make_batch_actuator([s.actuator for s in scenarios], dt_s)
+    block = RecordBlock(n, n_steps)
+
+    frames = np.zeros((FRAMES_PER_FLUSH + 1, fr.ROWS, n))
+    frames[:, fr.ONE] = 1.0
+    bad = np.zeros(n, dtype=bool)
+    plant.start(frames[0])
+    j = 0
+    first_step = 0
+    with np.errstate(all='ignore'):
+        for k in range(n_steps):
+            frame = frames[j]
+            roads.fill(k, frame)
+            controller.command(k * dt_ns / NS_PER_S, frame)
+            actuator.step(frame)
+            plant.step(frame, frames[j + 1])
+            j += 1
+            if j == FRAMES_PER_FLUSH or k == n_steps - 1:
+                block.store(frames[:j], first_step)
+                # A command the actuator clipped back to finite values would not stay in the
+                # state: every command is tested; the rest stays non-finite once it is.
+                bad |= ~np.isfinite(frames[:j, fr.COMMAND].sum(axis=0))
+                bad |= ~np.isfinite(frames[j - 1].sum(axis=0))
+                bad |= ~np.isfinite(frames[j, fr.ZS : fr.ACCEL + 1].sum(axis=0))
+                frames[0] = frames[j]
+                first_step = k + 1
+                j = 0
+    flagged = bad | plant.failed
+    records: list[RunRecord | None] = list(
+        make_records(block, scenarios, read_only(time_s), roads.per_variant)
+    )
+    for i in np.flatnonzero(flagged):
+        records[i] = None
+    return GroupResult(records, flagged, plant.clamped_steps)
