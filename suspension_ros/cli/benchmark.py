@@ -60,6 +60,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from suspension_ros.benchmarking import batch as batch_benchmark
 from suspension_ros.benchmarking.analysis import (
     LOOP_NODES,
     analyze_lock_step,
@@ -706,6 +707,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar='FILE',
         help='run nothing: print the report of a results.json that an earlier --out run saved',
     )
+    batch_benchmark.add_arguments(p)
     out = p.add_mutually_exclusive_group()
     out.add_argument('--json', action='store_true', help='print the results as JSON')
     out.add_argument(
@@ -811,6 +813,8 @@ def main(argv: list[str] | None = None) -> int:
         else:
             print_report(doc, args.markdown)
         return 0
+    if args.batch:
+        return batch_benchmark.run(args)
     modes = [m.strip() for m in args.modes.split(',') if m.strip()]
     bad = [m for m in modes if m not in MODES]
     if bad or not modes:

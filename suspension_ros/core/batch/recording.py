@@ -24,8 +24,9 @@ from suspension_ros.core.run_record import RunRecord
 from suspension_ros.core.scenario import Scenario
 from suspension_ros.core.units import NS_PER_S
 
-#: Steps buffered between two stores (a frame buffer of 128 x 17 x N values).
-FRAMES_PER_FLUSH = 128
+#: Steps buffered between two stores (a frame buffer of 513 x 17 x N values: larger buffers
+#: store faster, the transposed copy being the costly part).
+FRAMES_PER_FLUSH = 512
 
 _NAMES = tuple(fr.RECORDED)
 #: The frame rows in the order the block holds them: the recorded blocks one after the other.

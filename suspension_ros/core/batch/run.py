@@ -31,7 +31,7 @@ from suspension_ros.core.scenario import Scenario
 
 #: Largest number of variants stepped together; a larger group runs in chunks of this size (the
 #: per-step arrays of a chunk then stay in the processor's caches).
-MAX_GROUP_VARIANTS = 2048
+MAX_GROUP_VARIANTS = 1024
 
 #: A scenario's result: its record, or the error ``simulate`` raised for it.
 Outcome = RunRecord | SuspensionError
