@@ -25,7 +25,7 @@ import numpy as np
 
 from suspension_ros.core.actuators.params import ActuatorParams
 from suspension_ros.core.actuators.semi_active import V_REL_HOLD_M_S
-from suspension_ros.core.batch import frame as fr
+from suspension_ros.core.batch.frame import Frame
 
 #: Actuator types with a vectorised form.
 BATCH_ACTUATORS = ('ideal', 'semi_active')
@@ -34,7 +34,7 @@ BATCH_ACTUATORS = ('ideal', 'semi_active')
 class BatchActuator(Protocol):
     """N actuators: ``step(frame)`` reads COMMAND (and the state), writes FA and DEMAND."""
 
-    def step(self, frame: np.ndarray) -> None: ...
+    def step(self, frame: Frame) -> None: ...
 
 
 def batch_actuator_kind(p: ActuatorParams) -> str | None:
@@ -70,9 +70,9 @@ class BatchIdealActuator:
         self._force = np.zeros(n)
         self._scratch = np.empty(n)
 
-    def step(self, frame: np.ndarray) -> None:
-        target = frame[fr.DEMAND]
-        np.maximum(frame[fr.COMMAND], self._min, out=target)
+    def step(self, frame: Frame) -> None:
+        target = frame.demand
+        np.maximum(frame.command, self._min, out=target)
         np.minimum(target, self._max, out=target)
         f = self._force
         move = self._scratch
@@ -83,8 +83,8 @@ class BatchIdealActuator:
         move -= f
         np.maximum(move, self._min_move, out=move)
         np.minimum(move, self._max_move, out=move)
-        f += move
-        frame[fr.FA] = f
+        np.add(f, move, out=f)
+        frame.fa[:] = f
 
 
 class BatchSemiActiveDamper:
@@ -107,9 +107,9 @@ class BatchSemiActiveDamper:
         self._c = self._lo.copy()
         self._target = self._lo.copy()
 
-    def step(self, frame: np.ndarray) -> None:
-        v_rel = frame[fr.VS] - frame[fr.VU]
-        command = frame[fr.COMMAND]
+    def step(self, frame: Frame) -> None:
+        v_rel = frame.vs - frame.vu
+        command = frame.command
         lo, hi = self._lo, self._hi
         if self._any_force:
             moving = (v_rel > V_REL_HOLD_M_S) | (v_rel < -V_REL_HOLD_M_S)
@@ -127,5 +127,5 @@ class BatchSemiActiveDamper:
             )
         self._target = target
         self._c = target + (self._c - target) * self._decay
-        frame[fr.FA] = -self._c * v_rel
-        frame[fr.DEMAND] = -target * v_rel
+        np.multiply(-self._c, v_rel, out=frame.fa)
+        np.multiply(-target, v_rel, out=frame.demand)

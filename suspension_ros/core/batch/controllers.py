@@ -28,6 +28,7 @@ from typing import Protocol, Sequence
 import numpy as np
 
 from suspension_ros.core.batch import frame as fr
+from suspension_ros.core.batch.frame import Frame
 from suspension_ros.core.controllers.base import Controller
 from suspension_ros.core.controllers.lqr import LqrController
 from suspension_ros.core.controllers.params import ControllerParams
@@ -42,14 +43,14 @@ LINEAR_TYPES = (
     'pressure_control',
     'mass_flow_velocity',
 )
-#: The measurement rows a linear law may read.
-MEASURED_ROWS = (fr.ZR, fr.VR, fr.ZS, fr.VS, fr.ZU, fr.VU)
+#: The measurement rows a linear law may read, and their names in a :class:`Frame`.
+MEASURED_ROWS = {fr.ZR: 'zr', fr.VR: 'vr', fr.ZS: 'zs', fr.VS: 'vs', fr.ZU: 'zu', fr.VU: 'vu'}
 
 
 class BatchController(Protocol):
     """N control laws: ``command(time_s, frame)`` writes row COMMAND from the measurements."""
 
-    def command(self, time_s: float, frame: np.ndarray) -> None: ...
+    def command(self, time_s: float, frame: Frame) -> None: ...
 
 
 def controller_family(p: ControllerParams) -> str:
@@ -100,20 +101,22 @@ class BatchLinearLaw:
     def __init__(self, params: Sequence[ControllerParams], laws: Sequence[Controller]) -> None:
         gains = [linear_gains(p, law) for p, law in zip(params, laws)]
         rows = sorted({row for g in gains for row, value in g.items() if value != 0.0})
+        self._names = [MEASURED_ROWS[row] for row in rows]
         self._rows = rows
         self._gains = np.array([[g.get(row, 0.0) for g in gains] for row in rows]).reshape(
             len(rows), len(params)
         )
         self._scratch = np.empty(len(params))
 
-    def command(self, time_s: float, frame: np.ndarray) -> None:
-        out = frame[fr.COMMAND]
-        if not self._rows:
+    def command(self, time_s: float, frame: Frame) -> None:
+        out = frame.command
+        names = self._names
+        if not names:
             out.fill(0.0)
             return
-        np.multiply(self._gains[0], frame[self._rows[0]], out=out)
-        for i in range(1, len(self._rows)):
-            np.multiply(self._gains[i], frame[self._rows[i]], out=self._scratch)
+        np.multiply(self._gains[0], getattr(frame, names[0]), out=out)
+        for i in range(1, len(names)):
+            np.multiply(self._gains[i], getattr(frame, names[i]), out=self._scratch)
             out += self._scratch
 
 
@@ -123,10 +126,10 @@ class BatchClippedSkyhook:
     def __init__(self, params: Sequence[ControllerParams]) -> None:
         self._neg_gain = -np.array([p.skyhook_gain_n_s_per_m for p in params])
 
-    def command(self, time_s: float, frame: np.ndarray) -> None:
-        vs = frame[fr.VS]
-        on = vs * (vs - frame[fr.VU]) > 0.0
-        frame[fr.COMMAND] = np.where(on, self._neg_gain * vs, 0.0)
+    def command(self, time_s: float, frame: Frame) -> None:
+        vs = frame.vs
+        on = vs * (vs - frame.vu) > 0.0
+        frame.command[:] = np.where(on, self._neg_gain * vs, 0.0)
 
 
 class BatchOnOffSkyhook:
@@ -136,11 +139,11 @@ class BatchOnOffSkyhook:
         self._on = np.array([p.on_off_high_damping_n_s_per_m for p in params])
         self._off = np.array([p.on_off_low_damping_n_s_per_m for p in params])
 
-    def command(self, time_s: float, frame: np.ndarray) -> None:
-        vs = frame[fr.VS]
-        v_rel = vs - frame[fr.VU]
+    def command(self, time_s: float, frame: Frame) -> None:
+        vs = frame.vs
+        v_rel = vs - frame.vu
         c = np.where(vs * v_rel > 0.0, self._on, self._off)
-        frame[fr.COMMAND] = -c * v_rel
+        frame.command[:] = -c * v_rel
 
 
 class BatchPid:
@@ -170,8 +173,8 @@ class BatchPid:
         self._derivative = np.zeros(n)
         self._previous: np.ndarray | None = None
 
-    def command(self, time_s: float, frame: np.ndarray) -> None:
-        e = frame[fr.ZS] - self._road * frame[fr.ZR] - self._wheel * frame[fr.ZU]
+    def command(self, time_s: float, frame: Frame) -> None:
+        e = frame.zs - self._road * frame.zr - self._wheel * frame.zu
         if self._previous is not None:
             self._derivative = (self._tf * self._derivative + e - self._previous) / self._tf_dt
         self._previous = e
@@ -184,7 +187,7 @@ class BatchPid:
             integral = np.where(hold, self._integral, integral)
             u = np.where(hold, -(pd + self._ki * integral), u)
         self._integral = integral
-        frame[fr.COMMAND] = np.minimum(np.maximum(u, self._neg_lim), lim)
+        frame.command[:] = np.minimum(np.maximum(u, self._neg_lim), lim)
 
 
 class BatchMassFlowSine:
@@ -199,10 +202,10 @@ class BatchMassFlowSine:
         self._phase = np.array([p.mass_flow_phase_lag_rad for p in params])
         self._start = np.array([p.mass_flow_start_time_s for p in params])
 
-    def command(self, time_s: float, frame: np.ndarray) -> None:
+    def command(self, time_s: float, frame: Frame) -> None:
         tau = time_s - self._start
         value = self._amplitude * np.sin(self._omega * tau - self._phase)
-        frame[fr.COMMAND] = np.where(tau < 0.0, 0.0, value)
+        frame.command[:] = np.where(tau < 0.0, 0.0, value)
 
 
 def make_batch_controller(

@@ -14,6 +14,8 @@ linear plant (:mod:`suspension_ros.core.batch.affine`).
 
 from __future__ import annotations
 
+import numpy as np
+
 #: Road height z_r at t_k, m.
 ZR = 0
 #: Road rate v_r at t_k, m/s.
@@ -61,3 +63,53 @@ RECORDED: dict[str, int] = {
 }
 #: The recorded rows as slices of a frame: FA .. F_TIRE and ACCEL .. DEMAND.
 RECORDED_BLOCKS: tuple[slice, ...] = (slice(FA, F_TIRE + 1), slice(ACCEL, DEMAND + 1))
+
+
+class Frame:
+    """One frame, ``rows`` of shape (ROWS, N), and a named view of each row or block of rows.
+
+    The views are made once per frame of the loop's buffer, not once per step: a step reads
+    and writes them by name (``frame.command``), which costs an attribute lookup where slicing
+    would make a new view object each time.
+    """
+
+    __slots__ = (
+        'rows',
+        'zr',
+        'vr',
+        'fa',
+        'zs',
+        'vs',
+        'zu',
+        'vu',
+        'f_susp',
+        'f_tire',
+        'accel',
+        'command',
+        'demand',
+        'plant_inputs',
+        'plant_outputs',
+        'state_outputs',
+        'stage',
+    )
+
+    def __init__(self, rows: np.ndarray) -> None:
+        if rows.shape[0] != ROWS or rows.ndim != 2:
+            raise ValueError(f'Frame: rows must have shape ({ROWS}, N), got {rows.shape}')
+        self.rows = rows
+        self.zr, self.vr, self.fa = rows[ZR], rows[VR], rows[FA]
+        self.zs, self.vs, self.zu, self.vu = rows[ZS], rows[VS], rows[ZU], rows[VU]
+        self.f_susp, self.f_tire, self.accel = rows[F_SUSP], rows[F_TIRE], rows[ACCEL]
+        self.command, self.demand = rows[COMMAND], rows[DEMAND]
+        #: Rows ZR .. VU: what the plant's step reads.
+        self.plant_inputs = rows[:PLANT_INPUTS]
+        #: Rows ZS .. STAGE_END - 1: what the linear plant's step writes (into the next frame).
+        self.plant_outputs = rows[ZS:STAGE_END]
+        #: Rows ZS .. F_TIRE: the same without the stage tire forces (no lift-off to check).
+        self.state_outputs = rows[ZS:STAGE]
+        self.stage = rows[STAGE:STAGE_END]
+
+
+def frames_of(buffer: np.ndarray) -> list[Frame]:
+    """The frames of a buffer of shape (m, ROWS, N), one :class:`Frame` each."""
+    return [Frame(buffer[i]) for i in range(buffer.shape[0])]

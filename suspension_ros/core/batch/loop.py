@@ -39,6 +39,7 @@ from suspension_ros.core.batch.actuators import (
     BatchSemiActiveDamper,
 )
 from suspension_ros.core.batch.controllers import make_batch_controller
+from suspension_ros.core.batch.frame import Frame, frames_of
 from suspension_ros.core.batch.plant import BatchQuarterCar
 from suspension_ros.core.batch.recording import (
     FRAMES_PER_FLUSH,
@@ -98,14 +99,14 @@ class _Roads:
             self._r2 = np.stack([c[1] for c in columns], axis=1)
             self._index = np.array(index)
 
-    def fill(self, k: int, frame: np.ndarray) -> None:
+    def fill(self, k: int, frame: Frame) -> None:
         """Write the road of step k into rows ZR and VR of ``frame``."""
         if self._one:
-            frame[fr.ZR].fill(self._h[k])
-            frame[fr.VR].fill(self._r[k])
+            frame.zr.fill(self._h[k])
+            frame.vr.fill(self._r[k])
         else:
-            np.take(self._h2[k], self._index, out=frame[fr.ZR])
-            np.take(self._r2[k], self._index, out=frame[fr.VR])
+            np.take(self._h2[k], self._index, out=frame.zr)
+            np.take(self._r2[k], self._index, out=frame.vr)
 
 
 def run_group(variants: Sequence[Variant]) -> GroupResult:
@@ -126,28 +127,30 @@ def run_group(variants: Sequence[Variant]) -> GroupResult:
     actuator = make_batch_actuator([s.actuator for s in scenarios], dt_s)
     block = RecordBlock(n, n_steps)
 
-    frames = np.zeros((FRAMES_PER_FLUSH + 1, fr.ROWS, n))
-    frames[:, fr.ONE] = 1.0
+    buffer = np.zeros((FRAMES_PER_FLUSH + 1, fr.ROWS, n))
+    buffer[:, fr.ONE] = 1.0
+    frames = frames_of(buffer)
     bad = np.zeros(n, dtype=bool)
     plant.start(frames[0])
+    fill, command, actuate, integrate = roads.fill, controller.command, actuator.step, plant.step
     j = 0
     first_step = 0
     with np.errstate(all='ignore'):
         for k in range(n_steps):
             frame = frames[j]
-            roads.fill(k, frame)
-            controller.command(k * dt_ns / NS_PER_S, frame)
-            actuator.step(frame)
-            plant.step(frame, frames[j + 1])
+            fill(k, frame)
+            command(k * dt_ns / NS_PER_S, frame)
+            actuate(frame)
+            integrate(frame, frames[j + 1])
             j += 1
             if j == FRAMES_PER_FLUSH or k == n_steps - 1:
-                block.store(frames[:j], first_step)
+                block.store(buffer[:j], first_step)
                 # A command the actuator clipped back to finite values would not stay in the
                 # state: every command is tested; the rest stays non-finite once it is.
-                bad |= ~np.isfinite(frames[:j, fr.COMMAND].sum(axis=0))
-                bad |= ~np.isfinite(frames[j - 1].sum(axis=0))
-                bad |= ~np.isfinite(frames[j, fr.ZS : fr.ACCEL + 1].sum(axis=0))
-                frames[0] = frames[j]
+                bad |= ~np.isfinite(buffer[:j, fr.COMMAND].sum(axis=0))
+                bad |= ~np.isfinite(buffer[j - 1].sum(axis=0))
+                bad |= ~np.isfinite(buffer[j, fr.ZS : fr.ACCEL + 1].sum(axis=0))
+                buffer[0] = buffer[j]
                 first_step = k + 1
                 j = 0
     flagged = bad | plant.failed

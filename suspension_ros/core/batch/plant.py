@@ -27,9 +27,19 @@ import numpy as np
 from suspension_ros.core.batch import frame as fr
 from suspension_ros.core.batch.affine import affine_step_rows
 from suspension_ros.core.batch.elements import BatchElements, element_kind
+from suspension_ros.core.batch.frame import Frame
 from suspension_ros.core.batch.rk4 import Forces, State, rk4_step
 from suspension_ros.core.plant.factory import make_elements
 from suspension_ros.core.plant.params import QuarterCarParams
+
+#: The minimum of an array along an axis, without ``ndarray.min``'s Python wrapper.
+_min = np.minimum.reduce
+try:
+    # numpy.einsum without its Python wrapper, which only passes ``out`` on when ``optimize`` is
+    # off and costs a few microseconds a call (some 5 % of a step of 1000 variants).
+    from numpy._core.multiarray import c_einsum as _einsum
+except ImportError:  # another numpy layout: the public function
+    _einsum = np.einsum
 
 
 def plant_kind(p: QuarterCarParams) -> tuple[str, ...]:
@@ -93,7 +103,7 @@ class BatchQuarterCar:
         )
         self._elements: BatchElements | None = None
         if self.linear:
-            self._rows = affine_step_rows(
+            rows = affine_step_rows(
                 self._ms,
                 self._mu,
                 -self._ks_neg,
@@ -103,6 +113,8 @@ class BatchQuarterCar:
                 self._w,
                 self.h,
             )
+            # Without lift-off no stage tire force is looked at: the map stops at the outputs.
+            self._rows = rows if self._any_lift else np.ascontiguousarray(rows[: fr.STAGE - fr.ZS])
         else:
             self._elements = BatchElements([make_elements(p) for p in params])
         self.failed = np.zeros(self.n, dtype=bool)
@@ -143,16 +155,16 @@ class BatchQuarterCar:
     def _forces(self, idx: np.ndarray | slice) -> Forces:
         return self._linear_forces(idx) if self.linear else self._element_forces()
 
-    def start(self, frame: np.ndarray) -> None:
+    def start(self, frame: Frame) -> None:
         """Write the initial state and its outputs (flat road, idle actuator) into ``frame``."""
-        for row, values in zip((fr.ZS, fr.VS, fr.ZU, fr.VU), self._x0):
-            frame[row] = values
+        for row, values in zip((frame.zs, frame.vs, frame.zu, frame.vu), self._x0):
+            row[:] = values
         zero = np.zeros(self.n)
         self._write_outputs(frame, slice(None), self._x0, zero, zero, zero)
 
     def _write_outputs(
         self,
-        frame: np.ndarray,
+        frame: Frame,
         idx: np.ndarray | slice,
         x: State,
         zr_end: np.ndarray,
@@ -160,11 +172,11 @@ class BatchQuarterCar:
         fa: np.ndarray,
     ) -> None:
         f_susp, f_tire = self._forces(idx)(x, zr_end, vr, fa)
-        frame[fr.F_SUSP, idx] = f_susp
-        frame[fr.F_TIRE, idx] = f_tire
-        frame[fr.ACCEL, idx] = f_susp / self._ms[idx]
+        frame.f_susp[idx] = f_susp
+        frame.f_tire[idx] = f_tire
+        frame.accel[idx] = f_susp / self._ms[idx]
 
-    def step(self, frame: np.ndarray, nxt: np.ndarray) -> None:
+    def step(self, frame: Frame, nxt: Frame) -> None:
         """Integrate every variant over one step: frame k in, state and outputs of k + 1 out.
 
         Reads rows ZR .. VU of ``frame``; writes ZS .. VU, F_SUSP, F_TIRE and ACCEL of ``nxt``
@@ -174,31 +186,32 @@ class BatchQuarterCar:
             self._stage_step(frame, nxt, slice(None))
             self.failed |= self._elements.failed
             return
-        np.einsum(
-            'ijn,jn->in', self._rows, frame[: fr.PLANT_INPUTS], out=nxt[fr.ZS : fr.STAGE_END]
-        )
-        if self._any_lift:
-            stage = nxt[fr.STAGE : fr.STAGE_END]
+        if not self._any_lift:
+            _einsum('ijn,jn->in', self._rows, frame.plant_inputs, out=nxt.state_outputs)
+            np.divide(nxt.f_susp, self._ms, out=nxt.accel)
+            return
+        _einsum('ijn,jn->in', self._rows, frame.plant_inputs, out=nxt.plant_outputs)
+        if self._all_lift:
             # NaN compares False: a diverged variant does not take the stage path.
-            if self._all_lift:
-                clamps = bool(stage.min() < 0.0)
-            else:
-                clamps = bool((stage.min(axis=0) < self._floor).any())
-            if clamps:
-                idx = np.flatnonzero((stage < 0.0).any(axis=0) & self._lift)
-                self.clamped_steps += 1
-                self._stage_step(frame, nxt, idx)
-            tire = nxt[fr.F_TIRE]
-            if self._all_lift:
-                np.maximum(tire, 0.0, out=tire)
-            else:
-                np.maximum(tire, self._floor, out=tire)
-        np.divide(nxt[fr.F_SUSP], self._ms, out=nxt[fr.ACCEL])
+            if _min(nxt.stage, axis=None) < 0.0:
+                self._clamp(frame, nxt)
+            np.maximum(nxt.f_tire, 0.0, out=nxt.f_tire)
+        else:
+            if (_min(nxt.stage, axis=0) < self._floor).any():
+                self._clamp(frame, nxt)
+            np.maximum(nxt.f_tire, self._floor, out=nxt.f_tire)
+        np.divide(nxt.f_susp, self._ms, out=nxt.accel)
 
-    def _stage_step(self, frame: np.ndarray, nxt: np.ndarray, idx: np.ndarray | slice) -> None:
+    def _clamp(self, frame: Frame, nxt: Frame) -> None:
+        """Redo the step stage by stage where a stage tire force is negative (lift-off on)."""
+        idx = np.flatnonzero((nxt.stage < 0.0).any(axis=0) & self._lift)
+        self.clamped_steps += 1
+        self._stage_step(frame, nxt, idx)
+
+    def _stage_step(self, frame: Frame, nxt: Frame, idx: np.ndarray | slice) -> None:
         """The scalar plant's RK4 step for the variants ``idx``, with its outputs."""
-        zr, vr, fa = frame[fr.ZR, idx], frame[fr.VR, idx], frame[fr.FA, idx]
-        x: State = (frame[fr.ZS, idx], frame[fr.VS, idx], frame[fr.ZU, idx], frame[fr.VU, idx])
+        zr, vr, fa = frame.zr[idx], frame.vr[idx], frame.fa[idx]
+        x: State = (frame.zs[idx], frame.vs[idx], frame.zu[idx], frame.vu[idx])
         new = rk4_step(
             x,
             zr,
@@ -210,7 +223,7 @@ class BatchQuarterCar:
             self._mu[idx],
             self._w[idx],
         )
-        for row, values in zip((fr.ZS, fr.VS, fr.ZU, fr.VU), new):
-            nxt[row, idx] = values
+        for row, values in zip((nxt.zs, nxt.vs, nxt.zu, nxt.vu), new):
+            row[idx] = values
         # outputs() holds the road as z_r + v_r * h at the end of the step.
         self._write_outputs(nxt, idx, new, zr + vr * self.h, vr, fa)

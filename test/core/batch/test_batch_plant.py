@@ -9,6 +9,7 @@ import pytest
 
 from suspension_ros.core.batch import frame as fr
 from suspension_ros.core.batch.affine import affine_step_rows
+from suspension_ros.core.batch.frame import Frame
 from suspension_ros.core.batch.plant import BatchQuarterCar, plant_kind
 from suspension_ros.core.plant.linear import linear_state_space
 from suspension_ros.core.plant.params import QuarterCarParams
@@ -46,7 +47,7 @@ def one_step(
     frames[0, fr.ZS : fr.VU + 1] = state
     frames[0, fr.ZR], frames[0, fr.VR] = road
     frames[0, fr.FA] = force
-    BatchQuarterCar(params, H).step(frames[0], frames[1])
+    BatchQuarterCar(params, H).step(Frame(frames[0]), Frame(frames[1]))
     want = np.empty((8, n))
     for i, p in enumerate(params):
         plant = QuarterCar(p)
@@ -150,3 +151,15 @@ def test_affine_rows_are_the_rk4_polynomial_of_the_linear_model() -> None:
         # No constant term in the state (the static load cancels in contact); W in the tire.
         assert np.all(rows[0:4, fr.ONE, i] == 0.0)
         assert np.all(rows[fr.STAGE - fr.ZS :, fr.ONE, i] == w[i])
+
+
+def test_without_lift_off_the_tire_pulls_and_no_stage_is_computed() -> None:
+    params = variants(8, tire_lift_off=False)
+    assert BatchQuarterCar(params, H)._rows.shape[0] == fr.STAGE - fr.ZS
+    state, road, force = random_inputs(8)
+    state[2], state[3] = 0.03, 1.5
+    road[0], road[1] = -0.01, -0.8
+    got, want = one_step(params, state, road, force)
+    assert np.all(want[5] < 0.0)
+    scale = np.max(np.abs(want), axis=1, keepdims=True)
+    assert np.all(np.abs(got - want) <= 1e-13 * scale)
