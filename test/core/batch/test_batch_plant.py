@@ -104,22 +104,25 @@ def test_mixed_lift_off_flags_clamp_only_where_set() -> None:
 
 
 @pytest.mark.parametrize(
-    'fields',
+    ('fields', 'bitwise'),
     [
-        {'spring_type': 'tabulated'},
-        {'spring_type': 'gas', 'gas_spring_volume_m3': 2e-3},
-        {'damper_type': 'bilinear'},
-        {'damper_type': 'tabulated'},
-        {'bump_stop': True, 'bump_stop_damping_n_s_per_m': 900.0},
-        {'friction_n': 30.0},
+        ({'spring_type': 'tabulated'}, True),
+        ({'spring_type': 'gas', 'gas_spring_volume_m3': 2e-3}, False),
+        ({'damper_type': 'bilinear'}, True),
+        ({'damper_type': 'tabulated'}, True),
+        ({'bump_stop': True, 'bump_stop_damping_n_s_per_m': 900.0}, True),
+        ({'friction_n': 30.0}, False),
     ],
-    ids=lambda f: next(iter(f)),
+    ids=lambda f: next(iter(f)) if isinstance(f, dict) else str(f),
 )
-def test_each_element_plant_step(fields: dict[str, object]) -> None:
+def test_each_element_plant_step(fields: dict[str, object], bitwise: bool) -> None:
+    """The scalar step to the bit, but for numpy's power and tanh (gas spring, friction)."""
     params = variants(25, **fields)
     assert plant_kind(params[0])[0] == 'elements'
     # Large deflections: the stops are touched, the tables extrapolated.
     got, want = one_step(params, *random_inputs(25, scale=3.0))
+    if bitwise:
+        assert np.array_equal(got, want)
     scale = np.max(np.abs(want), axis=1, keepdims=True)
     assert np.all(np.abs(got - want) <= 1e-13 * scale)
 
