@@ -27,6 +27,9 @@ corner), ``full car, vehicle controller, 11 processes`` and ``full car, 1 proces
 (``one_process:=true``), every one recorded; a summary table per mode puts them side by side
 (:mod:`suspension_ros.benchmarking.vehicle_report`).
 
+With ``--batch`` it runs instead, offline and without ROS, the batch simulation beside
+``simulate`` one by one (:mod:`suspension_ros.benchmarking.batch`).
+
 Every loop node writes its run record (``timing_record_path``, a file of its own in the run's
 folder; :mod:`suspension_ros.timing_record`) in every run: the messages it published (the loss
 counts' "published"); the plant's also says when its loop started and ended and how many steps
