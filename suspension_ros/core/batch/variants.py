@@ -14,9 +14,9 @@ file that cannot be read, an LQR without a stabilising solution, a duration of 0
 then raises the same error for it as it would in a loop.
 
 The scalar models are built as :class:`~suspension_ros.core.closed_loop.ClosedLoop` builds them
-(road under the wheel, control law, actuator, plant), which validates them the same way; each
-distinct parameter group is built once (a thousand variants on one ISO 8608 road synthesise
-that road once).
+(road under the wheel, control law, actuator, the plant's elements), which validates them the
+same way; each distinct parameter group is built once (a thousand variants on one ISO 8608 road
+synthesise that road once).
 """
 
 from __future__ import annotations
@@ -32,7 +32,6 @@ from suspension_ros.core.closed_loop import step_ns
 from suspension_ros.core.controllers.base import Controller
 from suspension_ros.core.controllers.factory import make_controller
 from suspension_ros.core.errors import SuspensionError
-from suspension_ros.core.plant.quarter_car import QuarterCar
 from suspension_ros.core.roads.sample import RoadProfile
 from suspension_ros.core.roads.wheel import make_wheel_road
 from suspension_ros.core.scenario import Scenario
@@ -71,6 +70,9 @@ class Single:
     reason: str
 
 
+_MISSING = object()
+
+
 class Planner:
     """Sorts the scenarios of a batch into :class:`Variant` and :class:`Single` (module doc)."""
 
@@ -80,12 +82,14 @@ class Planner:
     def _built(self, what: str, key: Hashable, build: Any) -> Any:
         """``build()`` once per distinct ``key``; an error is kept and raised again."""
         k = (what, key)
-        if k not in self._cache:
+        # One lookup: hashing a parameter group hashes all its fields.
+        value = self._cache.get(k, _MISSING)
+        if value is _MISSING:
             try:
-                self._cache[k] = build()
+                value = build()
             except SuspensionError as exc:
-                self._cache[k] = exc
-        value = self._cache[k]
+                value = exc
+            self._cache[k] = value
         if isinstance(value, SuspensionError):
             raise value
         return value
@@ -98,8 +102,8 @@ class Planner:
             road = self._built('road', road_key, lambda: make_wheel_road(s.road, s.wheel))
             law = self._built('controller', s.controller, lambda: make_controller(s.controller))
             self._built('actuator', s.actuator, lambda: make_actuator(s.actuator))
-            self._built('plant', s.plant, lambda: QuarterCar(s.plant))
-            kind = self._built('plant kind', s.plant, lambda: plant_kind(s.plant))
+            # make_elements validates what QuarterCar's constructor validates.
+            kind = self._built('plant', s.plant, lambda: plant_kind(s.plant))
         except SuspensionError as exc:
             return Single(index, s, f'its models do not build ({type(exc).__name__})')
         actuator = batch_actuator_kind(s.actuator)
