@@ -337,3 +337,19 @@ def test_what_runs_one_by_one_and_why(scenario: Load) -> None:
     assert isinstance(hydraulic, Single) and 'hydraulic' in hydraulic.reason
     zero = planner.plan(1, scenario(BUMP), 0.0)
     assert isinstance(zero, Single) and 'duration_s' in zero.reason
+
+
+def test_a_group_larger_than_a_chunk(
+    check_batch: Check, scenario: Load, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from suspension_ros.core.batch import run
+
+    monkeypatch.setattr(run, 'MAX_GROUP_VARIANTS', 2)
+    variants = [
+        scenario(
+            BUMP, 'road_generator:start_time_s:=0.2', f'quarter_car_plant:damping_n_s_per_m:={c}'
+        )
+        for c in (500.0, 900.0, 1300.0, 1700.0, 2100.0)
+    ]
+    records = check_batch(variants, 0.8)
+    assert len({float(r.sprung_position_m.max()) for r in records}) == 5
