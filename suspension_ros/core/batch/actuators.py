@@ -129,3 +129,13 @@ class BatchSemiActiveDamper:
         self._c = target + (self._c - target) * self._decay
         np.multiply(-self._c, v_rel, out=frame.fa)
         np.multiply(-target, v_rel, out=frame.demand)
+
+
+def make_batch_actuator(params: Sequence[ActuatorParams], dt_s: float) -> BatchActuator:
+    """The vectorised actuator of N variants of one type (``ideal`` or ``semi_active``)."""
+    types = {p.type for p in params}
+    if types == {'ideal'}:
+        return BatchIdealActuator(params, dt_s)
+    if types == {'semi_active'}:
+        return BatchSemiActiveDamper(params, dt_s)
+    raise ValueError(f'make_batch_actuator: no vectorised form for actuator types {types}')

@@ -31,13 +31,8 @@ from typing import Hashable, Sequence
 
 import numpy as np
 
-from suspension_ros.core.actuators.params import ActuatorParams
 from suspension_ros.core.batch import frame as fr
-from suspension_ros.core.batch.actuators import (
-    BatchActuator,
-    BatchIdealActuator,
-    BatchSemiActiveDamper,
-)
+from suspension_ros.core.batch.actuators import make_batch_actuator
 from suspension_ros.core.batch.controllers import make_batch_controller
 from suspension_ros.core.batch.frame import Frame, frames_of
 from suspension_ros.core.batch.plant import BatchQuarterCar
@@ -63,16 +58,6 @@ class GroupResult:
     flagged: np.ndarray
     #: Steps in which some variant's tire left the road within the step (stage path taken).
     clamped_steps: int
-
-
-def make_batch_actuator(params: Sequence[ActuatorParams], dt_s: float) -> BatchActuator:
-    """The vectorised actuator of N variants of one type (``ideal`` or ``semi_active``)."""
-    types = {p.type for p in params}
-    if types == {'ideal'}:
-        return BatchIdealActuator(params, dt_s)
-    if types == {'semi_active'}:
-        return BatchSemiActiveDamper(params, dt_s)
-    raise ValueError(f'make_batch_actuator: no vectorised form for actuator types {types}')
 
 
 class _Roads:
