@@ -31,6 +31,10 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- dask and distributed (suspension-study on a Dask cluster, its scheduler option) have no
+       rosdep key: install them with pip, pinned in requirements.txt
+       (pip install dask==2026.11.0 distributed==2026.11.0); without them suspension-study runs
+       on the local cores, and says what to install when given a scheduler -->
 
   <test_depend>python3-pytest</test_depend>
 
