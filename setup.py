@@ -29,6 +29,7 @@ setup(
             'suspension-sim = suspension_ros.cli.sim:main',
             'suspension-analyze = suspension_ros.cli.analyze:main',
             'suspension-sweep = suspension_ros.cli.sweep:main',
+            'suspension-study = suspension_ros.cli.study:main',
             'suspension-params = suspension_ros.cli.params:main',
             'suspension-launch = suspension_ros.cli.launch:main',
             'suspension-benchmark = suspension_ros.cli.benchmark:main',
