@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import array
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 from typing import Any, Mapping, Protocol, TypeVar
@@ -175,11 +176,14 @@ class ParamGroupHooks(Protocol):
         ...
 
 
+@functools.cache
 def specs_of(cls: type) -> tuple[ParamSpec, ...]:
     """The :class:`ParamSpec` of every parameter of a group, names filled in.
 
     A flat group: one per :func:`param` field. A group with hooks (:class:`ParamGroupHooks`):
-    its ``param_specs()``.
+    its ``param_specs()``. Cached per class (the specs are frozen and a class's fields do not
+    change): a scenario load asks for them thousands of times, and building them again was
+    most of its time (a study loads one scenario per variant).
     """
     hook = getattr(cls, 'param_specs', None)
     if hook is not None:
