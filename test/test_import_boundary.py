@@ -27,11 +27,13 @@ ROS_FREE = (
     'suspension_ros.analysis',
     'suspension_ros.bags',
     'suspension_ros.analysis',
+    # Parameter studies: their workers (local processes, Dask) need no ROS either.
+    'suspension_ros.studies',
 )
 
 #: Rank of each part of the package: a module imports its own part or parts of lower rank only
 #: (core < contract < bags, metrics < analysis < nodes, launching
-#: < reproduction, benchmarking < cli).
+#: < reproduction, benchmarking, studies < cli).
 LAYERS = {
     'core': 0,
     'contract': 1,
@@ -45,6 +47,7 @@ LAYERS = {
     'launching': 4,
     'reproduction': 5,
     'benchmarking': 5,
+    'studies': 5,
     'cli': 6,
 }
 
