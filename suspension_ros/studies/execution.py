@@ -60,7 +60,9 @@ class Execution:
             'local processes': f'on {self.slots} local processes',
             'dask': f'on {self.slots} Dask worker threads at {self.scheduler}',
         }[self.mode]
-        return f'{self.chunks} chunks of up to {self.chunk_size} variants {where}'
+        chunks = f'{self.chunks} chunk{"s" if self.chunks != 1 else ""}'
+        size = f'{self.chunk_size} variant{"s" if self.chunk_size != 1 else ""}'
+        return f'{chunks} of up to {size} {where}'
 
 
 def default_workers() -> int:
@@ -202,7 +204,7 @@ def run_dask(
         )
         done: list[VariantOutcome] = []
         try:
-            for future in dask_as_completed(futures):
+            for future in dask_as_completed(futures, loop=client.loop):
                 done += future.result()
                 if progress is not None:
                     progress(len(done), len(tasks))

@@ -7,6 +7,7 @@ caller: :func:`check_scenarios` refuses what cannot run before anything is shipp
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,7 +16,7 @@ from suspension_ros.core.errors import ParameterError
 from suspension_ros.core.scenario import Scenario, load_scenario
 from suspension_ros.core.vehicle_scenario import is_vehicle_scenario
 from suspension_ros.node_params import NODE_PARAMS
-from suspension_ros.studies.evaluate import VariantTask
+from suspension_ros.studies.evaluate import VariantOutcome, VariantTask
 from suspension_ros.studies.execution import Execution, Progress, run_dask, run_local
 from suspension_ros.studies.spec import SpecError
 from suspension_ros.studies.table import StudyRow, present_metrics, study_rows
@@ -76,6 +77,16 @@ def tasks_of(variants: Sequence[Variant]) -> list[VariantTask]:
     return [VariantTask(v.index, str(Path(v.scenario).resolve()), v.overrides) for v in variants]
 
 
+def _as_given(outcome: VariantOutcome, task: VariantTask, variant: Variant) -> VariantOutcome:
+    """The outcome with the scenario's path in its error as the user gave it, not absolute."""
+    if outcome.ok or task.scenario_path == variant.scenario:
+        return outcome
+    # The workers load the absolute path; messages name the file as they loaded it.
+    return dataclasses.replace(
+        outcome, error=outcome.error.replace(task.scenario_path, variant.scenario)
+    )
+
+
 def run_study(
     study: Study,
     metric_keys: Sequence[str],
@@ -134,5 +145,5 @@ def run_study(
             chunk_size=chunk_size,
             progress=progress,
         )
-    rows = study_rows(variants, outcomes)
+    rows = study_rows(variants, [_as_given(o, t, v) for o, t, v in zip(outcomes, tasks, variants)])
     return StudyResult(study, rows, present_metrics(rows, metric_keys), execution)

@@ -180,10 +180,13 @@ def resolve_target(text: str, node_params: Mapping[str, tuple[type, ...]], what:
         names = sorted({s.name for n in nodes for g in node_params[n] for s in specs_of(g)})
         close = difflib.get_close_matches(name, names, n=3, cutoff=0.6)
         hint = f'; did you mean {" or ".join(close)}?' if close else ''
-        where = f'node {node}' if node is not None else f'none of {", ".join(LOOP_NODES)}'
-        declares = 'declares' if node is not None else 'declare'
+        where = (
+            f'node {node} declares no parameter'
+            if node is not None
+            else f'no loop node ({", ".join(LOOP_NODES)}) declares a parameter'
+        )
         raise SpecError(
-            f'{what}: {where} {declares} a parameter {name!r}{hint} '
+            f'{what}: {where} {name!r}{hint} '
             '(every parameter: docs/parameters.md or suspension-params)'
         )
     if found[0][1].type in (tuple, FloatArray):
