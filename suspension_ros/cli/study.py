@@ -189,12 +189,14 @@ def _study(args: argparse.Namespace) -> Study:
             'no scenario file given; pass one or more (positional or --scenario), e.g. '
             'config/quarter_car_bump.yaml'
         )
-    if args.random and args.samples is None:
+    grids = tuple(parse_grid(text, NODE_PARAMS) for text in args.grid)
+    randoms = tuple(parse_random(text, NODE_PARAMS) for text in args.random)
+    if randoms and args.samples is None:
         raise SpecError(f'--random {args.random[0]}: give the number of draws with --samples N')
     return Study(
         scenarios=scenarios,
-        grids=tuple(parse_grid(text, NODE_PARAMS) for text in args.grid),
-        randoms=tuple(parse_random(text, NODE_PARAMS) for text in args.random),
+        grids=grids,
+        randoms=randoms,
         samples=1 if args.samples is None else args.samples,
         seed=args.seed,
         base_overrides=tuple(translate_override(text) for text in args.param),
