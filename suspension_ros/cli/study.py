@@ -46,7 +46,7 @@ from suspension_ros.studies.spec import (
     resolve_target,
     translate_override,
 )
-from suspension_ros.studies.table import columns, format_cell, write_csv
+from suspension_ros.studies.table import columns, write_csv
 from suspension_ros.studies.variants import Study, road_labels
 
 PROG = 'suspension-study'
@@ -231,7 +231,8 @@ def _check_args(args: argparse.Namespace) -> None:
     if args.duration is not None and not args.duration > 0.0:
         raise SpecError(f'--duration {args.duration!r}: must be > 0 s')
     for option, key in (('--x-metric', args.x_metric), ('--y-metric', args.y_metric)):
-        check_metric(key, option)
+        if metric(check_metric(key, option)).unit == 'text':
+            raise SpecError(f'{option} {key}: a text label, not a number to plot')
 
 
 def _shape(study: Study) -> str:
@@ -281,6 +282,9 @@ def summary_table(result: StudyResult) -> str:
                     *(f'{q:.4g}' for q in np.quantile(numbers, [0.0, 0.5, 1.0])),
                 ]
             )
+        if not body:
+            lines.append(f'{road}: no metric with a finite value')
+            continue
         head = [f'{road} ({len(rows)} variants)', 'min', 'median', 'max']
         widths = [max(len(h), *(len(b[i]) for b in body)) for i, h in enumerate(head)]
         lines.append(
@@ -425,7 +429,7 @@ def main(argv: list[str] | None = None) -> int:
         message = (
             f'{len(result.failed)} of {len(result.rows)} variants failed (status failed in '
             f'{args.out / CSV_NAME}); the first, variant {first.variant.index} '
-            f'({format_cell(first.variant.road)}, {" ".join(first.variant.overrides)}): '
+            f'({first.variant.road}, {" ".join(first.variant.overrides)}): '
             f'{first.outcome.error}'
         )
         if not ran:

@@ -2,7 +2,8 @@
 
 - :func:`carpet_figure`: a two-parameter grid as a carpet: metric y against metric x, one line
   per value of the first parameter (through the values of the second) and one per value of the
-  second (through the first), each labelled at its end; one panel per road; with random draws,
+  second (through the first), each labelled with its value at one end (a label that would
+  stack on its neighbour's is left out); one panel per road; with random draws,
   each grid point is the mean over its draws that ran.
 - :func:`tradeoff_figure`: every variant that ran, metric y against metric x (comfort against
   road holding by default), coloured by a parameter (a colour bar for numbers, a legend for
@@ -85,26 +86,72 @@ def grid_means(
     return out
 
 
-def _label_line(
-    ax: Axes, xs: np.ndarray, ys: np.ndarray, text: str, color: str, *, at_start: bool
-) -> None:
-    """Write ``text`` beside the first (``at_start``) or last finite point of a line."""
+#: A carpet label closer than this to one of its family already written (as a fraction of the
+#: data's width and height) is left out, so that converging lines do not stack their labels.
+LABEL_SPACING = 0.05
+
+
+def _end(xs: np.ndarray, ys: np.ndarray, at_start: bool) -> np.ndarray | None:
+    """The first (``at_start``) or last finite point of a line, or None."""
     finite = np.flatnonzero(np.isfinite(xs) & np.isfinite(ys))
     if finite.size == 0:
-        return
+        return None
     k = finite[0] if at_start else finite[-1]
-    # The two families are labelled at opposite ends and sides, so that the corner both
-    # families' labels share holds one to its left and one to its right.
-    ax.annotate(
-        text,
-        (xs[k], ys[k]),
-        xytext=(-5, 0) if at_start else (5, 0),
-        textcoords='offset points',
-        ha='right' if at_start else 'left',
-        va='center',
-        fontsize='small',
-        color=color,
-    )
+    return np.array([xs[k], ys[k]])
+
+
+def _spread(points: list[np.ndarray], span: np.ndarray) -> float:
+    """Smallest distance between consecutive points, in fractions of ``span`` (inf for < 2)."""
+    if len(points) < 2:
+        return math.inf
+    scaled = np.array(points) / span
+    return float(np.min(np.hypot(*np.diff(scaled, axis=0).T)))
+
+
+def _label_family(
+    ax: Axes,
+    lines: list[tuple[np.ndarray, np.ndarray]],
+    values: Sequence[ParamValue],
+    color: str,
+    span: np.ndarray,
+    *,
+    left: bool,
+) -> None:
+    """Label each line with its value at the end where the family's ends lie furthest apart.
+
+    ``left``: the labels go left of their point (the other family's to the right), so that the
+    corner both families label holds one on each side.
+    """
+    ends = {
+        start: [p for xs, ys in lines if (p := _end(xs, ys, start)) is not None]
+        for start in (True, False)
+    }
+    at_start = _spread(ends[True], span) >= _spread(ends[False], span)
+    kept: list[np.ndarray] = []
+    for (xs, ys), value in zip(lines, values):
+        point = _end(xs, ys, at_start)
+        if point is None:
+            continue
+        if any(np.hypot(*((point - k) / span)) < LABEL_SPACING for k in kept):
+            continue
+        kept.append(point)
+        ax.annotate(
+            label_value(value),
+            tuple(point),
+            xytext=(-5, 0) if left else (5, 0),
+            textcoords='offset points',
+            ha='right' if left else 'left',
+            va='center',
+            fontsize='small',
+            color=color,
+            # On a light box: a label often sits across the other family's lines.
+            bbox={
+                'boxstyle': 'round,pad=0.1',
+                'facecolor': 'white',
+                'edgecolor': 'none',
+                'alpha': 0.8,
+            },
+        )
 
 
 def carpet_figure(
@@ -142,14 +189,18 @@ def carpet_figure(
         means = grid_means(
             [r for r in rows if r.variant.road == road], first, second, x_key, y_key
         )
-        for i, a in enumerate(values_a):
-            xs, ys = means[i, :, 0], means[i, :, 1]
+        lines_a = [(means[i, :, 0], means[i, :, 1]) for i in range(len(values_a))]
+        lines_b = [(means[:, j, 0], means[:, j, 1]) for j in range(len(values_b))]
+        for xs, ys in lines_a:
             ax.plot(xs, ys, '-o', color='C0', markersize=3, linewidth=1.2)
-            _label_line(ax, xs, ys, label_value(a), 'C0', at_start=True)
-        for j, b in enumerate(values_b):
-            xs, ys = means[:, j, 0], means[:, j, 1]
+        for xs, ys in lines_b:
             ax.plot(xs, ys, '--', color='C1', linewidth=1.0)
-            _label_line(ax, xs, ys, label_value(b), 'C1', at_start=False)
+        finite = means[np.all(np.isfinite(means), axis=-1)]
+        if finite.size:
+            span = np.ptp(finite, axis=0)
+            span[span == 0.0] = 1.0
+            _label_family(ax, lines_a, values_a, 'C0', span, left=True)
+            _label_family(ax, lines_b, values_b, 'C1', span, left=False)
         handles = [
             Line2D(
                 [],
