@@ -20,10 +20,12 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
+import pkgutil
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
+from typing import Any
 
 from suspension_ros.core.errors import SuspensionError
 from suspension_ros.studies.evaluate import VariantOutcome, VariantTask, evaluate_chunk
@@ -150,6 +152,29 @@ def _dask_hint(address: str) -> str:
     )
 
 
+#: The unit of work every worker must be able to import (``pkgutil.resolve_name`` form).
+WORK = f'{evaluate_chunk.__module__}:{evaluate_chunk.__name__}'
+
+
+def _check_workers(client: Any, scheduler: str) -> None:
+    """Refuse a cluster with a worker that cannot import the unit of work (:data:`WORK`).
+
+    Asked with ``pkgutil.resolve_name``, a function of the standard library: a worker without
+    this package can still unpickle the question, while a chunk of work it cannot unpickle
+    would end the worker and leave the study waiting.
+    """
+    try:
+        # The name of the function, not the function: the answer must unpickle here too.
+        client.run(pkgutil.resolve_name, f'{WORK}.__name__')
+    except ImportError as exc:
+        raise ExecutionError(
+            f'a Dask worker at {scheduler} cannot import {WORK.partition(":")[0]} ({exc}); '
+            'install this package (the same version as here) on every worker, e.g. '
+            '"pip install -e ." in a checkout with "pip install -r requirements.txt -c '
+            'constraints.txt", and restart the workers'
+        ) from None
+
+
 def run_dask(
     tasks: Sequence[VariantTask],
     metric_keys: Sequence[str],
@@ -174,7 +199,7 @@ def run_dask(
     """
     try:
         from distributed import Client
-        from distributed import as_completed as dask_as_completed
+        from distributed import wait as dask_wait
     except ImportError as exc:
         raise ExecutionError(
             f'--scheduler needs dask and distributed ({exc}); install them '
@@ -195,6 +220,7 @@ def run_dask(
                 f'the Dask scheduler at {scheduler} has no worker (none joined within '
                 f'{connect_timeout_s:g} s); {_dask_hint(scheduler)}'
             ) from None
+        _check_workers(client, scheduler)
         slots = max(1, sum(client.nthreads().values()))
         size = chunk_size or default_chunk_size(len(tasks), slots)
         chunks = chunked(tasks, size)
@@ -203,24 +229,41 @@ def run_dask(
             evaluate_chunk, chunks, metric_keys=keys, duration_s=duration_s, pure=False
         )
         done: list[VariantOutcome] = []
+        pending = set(futures)
         try:
-            for future in dask_as_completed(futures, loop=client.loop):
-                done += future.result()
-                if progress is not None:
-                    progress(len(done), len(tasks))
-        except ImportError as exc:
-            raise ExecutionError(
-                f'a Dask worker at {scheduler} cannot run the study: {exc}; install this '
-                'package (the same version) on every worker, e.g. pip install -e . in a '
-                'checkout, and restart the workers'
-            ) from None
+            while pending:
+                try:
+                    # wait() asks for the current client: this one, not a default one.
+                    with client.as_current():
+                        finished, pending = dask_wait(
+                            pending, timeout=connect_timeout_s, return_when='FIRST_COMPLETED'
+                        )
+                except TimeoutError:
+                    finished = set()
+                for future in finished:
+                    done += future.result()
+                    if progress is not None:
+                        progress(len(done), len(tasks))
+                if not finished and not client.nthreads():
+                    # Tasks wait for a worker for ever: give a restarting worker the connect
+                    # time to come back, then say that none is left.
+                    try:
+                        client.wait_for_workers(1, timeout=connect_timeout_s)
+                    except TimeoutError:
+                        left = len(tasks) - len(done)
+                        raise ExecutionError(
+                            f'every worker left the Dask scheduler at {scheduler}, '
+                            f'{left} of {len(tasks)} variants not done; check the workers\' '
+                            f'logs and restart them; {_dask_hint(scheduler)}'
+                        ) from None
         except SuspensionError:
             raise
         except Exception as exc:  # noqa: BLE001 - KilledWorker, a worker lost, a comm error
             raise ExecutionError(
                 f'a chunk of the study failed on the Dask cluster at {scheduler}: '
                 f'{type(exc).__name__}: {" ".join(str(exc).split())}; check the workers\' logs '
-                '(a worker that ran out of memory is restarted and its chunk lost)'
+                '(Dask gives a chunk up when the workers running it die again and again, '
+                'e.g. out of memory: then give a smaller --chunk-size)'
             ) from None
         finally:
             client.cancel(futures)

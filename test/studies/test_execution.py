@@ -6,6 +6,7 @@ import socket
 from pathlib import Path
 
 import pytest
+from distributed import LocalCluster
 
 from suspension_ros.studies.evaluate import VariantTask
 from suspension_ros.studies.execution import (
@@ -77,3 +78,73 @@ def test_no_scheduler_at_the_address_is_an_error_that_says_how() -> None:
 def test_bad_worker_count() -> None:
     with pytest.raises(ExecutionError, match='--workers 0'):
         run_local(_tasks(), KEYS, 0.5, workers=0)
+
+
+#: A worker preload that hides this package's studies, as on a worker where it is not installed.
+HIDE_STUDIES = '''
+import sys
+
+
+class _Hide:
+    def find_spec(self, name, path=None, target=None):
+        if name == 'suspension_ros.studies' or name.startswith('suspension_ros.studies.'):
+            raise ModuleNotFoundError(f'No module named {name!r}', name=name)
+        return None
+
+
+sys.meta_path.insert(0, _Hide())
+'''
+
+#: A worker preload whose unit of work ends the worker process (as the out-of-memory killer would).
+CRASH_IN_CHUNK = '''
+import os
+
+import suspension_ros.studies.evaluate as evaluate
+
+
+def _die(*args, **kwargs):
+    os._exit(9)
+
+
+evaluate.evaluate_chunk = _die
+'''
+
+
+def _cluster(tmp_path: Path, preload: str) -> LocalCluster:
+    script = tmp_path / 'preload_for_test.py'
+    script.write_text(preload)
+    return LocalCluster(
+        n_workers=1,
+        threads_per_worker=1,
+        processes=True,
+        host='127.0.0.1',
+        dashboard_address=None,
+        preload=[str(script)],
+    )
+
+
+def test_a_worker_without_the_package_is_named_before_any_work(tmp_path: Path) -> None:
+    with _cluster(tmp_path, HIDE_STUDIES) as cluster:
+        with pytest.raises(ExecutionError) as info:
+            run_dask(_tasks(), KEYS, 0.5, scheduler=cluster.scheduler_address)
+    message = str(info.value)
+    assert 'cannot import suspension_ros.studies.evaluate' in message
+    assert 'install this package' in message and 'restart the workers' in message
+
+
+def test_a_worker_that_dies_in_its_chunk_ends_the_study_with_an_error(tmp_path: Path) -> None:
+    with _cluster(tmp_path, CRASH_IN_CHUNK) as cluster:
+        with pytest.raises(ExecutionError) as info:
+            run_dask(
+                _tasks()[:1],
+                KEYS,
+                0.5,
+                scheduler=cluster.scheduler_address,
+                connect_timeout_s=20.0,
+            )
+    message = str(info.value)
+    # Dask restarts the worker and retries the chunk, then gives it up (KilledWorker); on a busy
+    # machine a restart can take longer than the wait for a worker, and then none is left.
+    killed = 'failed on the Dask cluster' in message and 'KilledWorker' in message
+    assert killed or 'every worker left the Dask scheduler' in message, message
+    assert 'smaller --chunk-size' in message or 'restart them' in message
