@@ -348,7 +348,7 @@ def _plots(
     roads = list(road_labels(study.scenarios))
     written, notes = [], []
     write_png(
-        tradeoff_figure(result.rows, args.x_metric, args.y_metric, color_by, roads),
+        tradeoff_figure(result.rows, args.x_metric, args.y_metric, color_by, roads, study.samples),
         args.out / TRADEOFF_NAME,
     )
     written.append(TRADEOFF_NAME)

@@ -7,8 +7,9 @@
   each grid point is the mean over its draws that ran.
 - :func:`tradeoff_figure`: every variant that ran, metric y against metric x (comfort against
   road holding by default), coloured by a parameter (a colour bar for numbers, a legend for
-  text) or by road, marked by road when there are several; on one road where lower is better on
-  both axes, the non-dominated variants are joined (no other variant is better on both).
+  text) or by road, marked by road when there are several; on one road, without random draws,
+  where lower is better on both axes, the non-dominated variants are joined (no other variant is
+  better on both).
 """
 
 from __future__ import annotations
@@ -239,11 +240,18 @@ def _non_dominated(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def tradeoff_figure(
-    rows: Sequence[StudyRow], x_key: str, y_key: str, color_by: str, roads: Sequence[str]
+    rows: Sequence[StudyRow],
+    x_key: str,
+    y_key: str,
+    color_by: str,
+    roads: Sequence[str],
+    samples: int = 1,
 ) -> Figure:
     """Metric y against metric x for every variant that ran (module docstring).
 
-    ``color_by``: a parameter column, or ``road``.
+    ``color_by``: a parameter column, or ``road``. ``samples``: random draws per grid point; the
+    non-dominated variants are joined only without draws (a front through random draws would
+    read as a choice of design).
     """
     fig = Figure(figsize=(8.0, 6.0), layout='constrained')
     FigureCanvasAgg(fig)
@@ -308,7 +316,8 @@ def tradeoff_figure(
             Line2D([], [], color='0.4', marker=marker_of[road], linestyle='', label=road)
             for road in roads
         ]
-    if len(roads) == 1 and metric(x_key).direction == LOWER == metric(y_key).direction and x.size:
+    lower_on_both = metric(x_key).direction == LOWER == metric(y_key).direction
+    if len(roads) == 1 and samples == 1 and lower_on_both and x.size:
         front = _non_dominated(x, y)
         ax.plot(x[front], y[front], '-', color='0.3', linewidth=0.9, zorder=0)
         handles.append(

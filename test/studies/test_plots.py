@@ -84,6 +84,9 @@ def test_one_road_joins_the_non_dominated_variants() -> None:
     assert len(front_lines) == 1
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert 'non-dominated (lower is better on both)' in labels
+    # Through random draws no front is drawn.
+    (drawn,) = tradeoff_figure(_rows(draws=2), X, Y, 'road', ['bump'], samples=2).axes
+    assert not [line for line in drawn.lines if line.get_linestyle() == '-']
 
 
 def test_non_dominated_matches_a_brute_force_search() -> None:
