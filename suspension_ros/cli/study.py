@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -418,12 +419,18 @@ def main(argv: list[str] | None = None) -> int:
             f'{where}: cannot write the study results: {exc.strerror or exc}; choose another '
             '--out folder',
         )
-    print(f'{PROG}: {_shape(study)}, {result.execution.describe()}')
-    print(f'ok {ran}, failed {len(result.failed)}')
-    print(summary_table(result))
-    for note in notes:
-        print(note)
-    print(f'wrote {", ".join(str(args.out / n) for n in [CSV_NAME, JSON_NAME, *plotted])}')
+    report = [
+        f'{PROG}: {_shape(study)}, {result.execution.describe()}',
+        f'ok {ran}, failed {len(result.failed)}',
+        summary_table(result),
+        *notes,
+        f'wrote {", ".join(str(args.out / n) for n in [CSV_NAME, JSON_NAME, *plotted])}',
+    ]
+    try:
+        print('\n'.join(report))
+    except BrokenPipeError:
+        # Piped into head: not an error; keep Python's flush at exit quiet.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     if result.failed:
         first = result.failed[0]
         message = (
