@@ -35,6 +35,7 @@ setup(
             'suspension-reproduce = suspension_ros.cli.reproduce:main',
             'suspension-bag-recover = suspension_ros.cli.bag_recover:main',
             'suspension-speed-bag = suspension_ros.cli.speed_bag:main',
+            'suspension-tune = suspension_ros.cli.tune:main',
             'road_generator = suspension_ros.nodes.road_generator:main',
             'quarter_car_plant = suspension_ros.nodes.quarter_car_plant:main',
             'full_car_plant = suspension_ros.nodes.full_car_plant:main',

@@ -27,11 +27,12 @@ ROS_FREE = (
     'suspension_ros.analysis',
     'suspension_ros.bags',
     'suspension_ros.analysis',
+    'suspension_ros.tuning',
 )
 
 #: Rank of each part of the package: a module imports its own part or parts of lower rank only
 #: (core < contract < bags, metrics < analysis < nodes, launching
-#: < reproduction, benchmarking < cli).
+#: < reproduction, benchmarking, tuning < cli).
 LAYERS = {
     'core': 0,
     'contract': 1,
@@ -45,6 +46,7 @@ LAYERS = {
     'launching': 4,
     'reproduction': 5,
     'benchmarking': 5,
+    'tuning': 5,
     'cli': 6,
 }
 
@@ -104,6 +106,7 @@ def test_clean_interpreter_imports_everything_without_rclpy() -> None:
         'suspension_ros.analysis.streaming',
         'suspension_ros.bags.reader',
         'suspension_ros.analysis',
+        'suspension_ros.tuning.optimise',
     ):
         assert name in imported
 
