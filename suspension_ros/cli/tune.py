@@ -32,6 +32,7 @@ from pathlib import Path
 from suspension_ros.cli.failure import fail
 from suspension_ros.cli.tune_output import Report, render_json, render_text
 from suspension_ros.core.errors import SuspensionError
+from suspension_ros.metrics.registry import METRICS
 from suspension_ros.tuning.evaluate import EvaluatedPoint, Evaluator
 from suspension_ros.tuning.objective import aggregate, metric_matrix, objective_values
 from suspension_ros.tuning.optimise import (
@@ -194,7 +195,9 @@ def build_parser() -> argparse.ArgumentParser:
         help=f'--pareto: the road-holding axis (default {DEFAULT_ROAD_HOLDING})',
     )
     out.add_argument('--json', action='store_true', help='print the report as JSON')
-    out.add_argument('--quiet', action='store_true', help='no progress lines on stderr')
+    out.add_argument(
+        '--quiet', action='store_true', help='no progress lines on stderr (warnings still)'
+    )
     return parser
 
 
@@ -251,12 +254,16 @@ def main(argv: list[str] | None = None) -> int:
     """Command-line entry point; returns the exit code."""
     args = build_parser().parse_args(argv)
     say = (lambda _line: None) if args.quiet else (lambda line: print(line, file=sys.stderr))
+
+    def warn(line: str) -> None:
+        print(f'warning: {line}', file=sys.stderr)
+
     started = time.perf_counter()
     try:
         problem = _problem(args)
         notes = check_problem(problem)
         for note in notes:
-            say(f'warning: {note}')
+            warn(note)
         options = TuneOptions(
             seed=args.seed,
             popsize=args.popsize,
@@ -317,6 +324,13 @@ def main(argv: list[str] | None = None) -> int:
             print(text, end='')
         if pareto is not None:
             print(f'pareto front: {pareto["csv"]}, {pareto["png"]}')
+    if problem.overrides:
+        given = ' '.join(f'-p {o}' for o in problem.overrides)
+        warn(
+            f'the overlay holds only the tuned parameters; the runs also had --set '
+            f'{" --set ".join(problem.overrides)}: give those too (suspension-sim ROAD OVERLAY '
+            f'{given}) or put them in the scenario'
+        )
     return 0 if result.feasible else EXIT_INFEASIBLE
 
 
@@ -346,10 +360,14 @@ def _write_pareto(
         for name, outcomes in runs.items()
     }
     front = sum(p.on_front for p in points)
+    (first, *more) = problem.objective
+    label = METRICS[first.key].heading if not more and first.weight == 1.0 else None
+    if len(problem.roads) > 1 or label is None:
+        label = problem.objective_text
     write_pareto_plot(
         png_path,
         points,
-        problem.objective_text,
+        label,
         key,
         marks,
         f'{front} non-dominated of {len(points)} points evaluated',

@@ -40,10 +40,13 @@ FAILED_VIOLATION = 1e9
 
 
 def metric_matrix(outcomes: Sequence[Sequence[Outcome]], key: str) -> np.ndarray:
-    """Metric ``key`` of each vector on each road, shape (S, R); NaN where it has no value."""
-    return np.array([[o.value(key) for o in row] for row in outcomes], dtype=float).reshape(
-        len(outcomes), -1
-    )
+    """Metric ``key`` of each vector on each road, shape (S, R); NaN where it has no value.
+
+    No vector gives shape (0, 0).
+    """
+    roads = len(outcomes[0]) if len(outcomes) else 0
+    values = [[o.value(key) for o in row] for row in outcomes]
+    return np.array(values, dtype=float).reshape(len(outcomes), roads)
 
 
 def aggregate(values: np.ndarray, how: str) -> np.ndarray:
@@ -63,6 +66,8 @@ def per_road_objective(
 ) -> np.ndarray:
     """The weighted sum of the objective's metrics per vector and road, (S, R); NaN if failed."""
     total = np.zeros((len(outcomes), len(problem.roads)))
+    if not len(outcomes):  # the global search asks for none when no member is feasible
+        return total
     for term in problem.objective:
         total += term.weight * metric_matrix(outcomes, term.key)
     return total
@@ -101,6 +106,6 @@ def constraint_values(problem: TuningProblem, outcomes: Sequence[Sequence[Outcom
     :data:`FAILED_VIOLATION`.
     """
     columns = [_scaled(c, metric_matrix(outcomes, c.key)) for c in problem.constraints]
-    if not columns:
-        return np.zeros((len(outcomes), 0))
+    if not columns or not len(outcomes):
+        return np.zeros((len(outcomes), len(problem.constraints) * len(problem.roads)))
     return np.concatenate(columns, axis=1)

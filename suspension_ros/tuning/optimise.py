@@ -226,10 +226,15 @@ def tune(
     def report(intermediate_result: object) -> None:
         nonlocal generation
         generation += 1
-        best = getattr(intermediate_result, 'fun', math.nan)
+        best = float(getattr(intermediate_result, 'fun', math.nan))
+        where = (
+            f'best objective {best:.6g}'
+            if math.isfinite(best)
+            else 'no member meets every constraint yet'
+        )
         say(
-            f'generation {generation}: best objective {best:.6g}, '
-            f'{len(evaluator.history)} points, {evaluator.simulations} runs'
+            f'generation {generation}: {where}, {len(evaluator.history)} points, '
+            f'{evaluator.simulations} runs'
         )
 
     found = differential_evolution(
