@@ -127,6 +127,15 @@ def build_parser() -> argparse.ArgumentParser:
         'not written to the overlay',
     )
     runs.add_argument(
+        '--passive-set',
+        action='append',
+        default=[],
+        dest='passive_overrides',
+        metavar='[NODE:]NAME:=VALUE',
+        help='what the passive reference changes besides controller:type:=passive, e.g. '
+        'actuator:type:=ideal for a car whose passive version has no actuator',
+    )
+    runs.add_argument(
         '--duration', type=float, metavar='S', help='simulated seconds (default: duration_s)'
     )
     runs.add_argument(
@@ -224,6 +233,7 @@ def _problem(args: argparse.Namespace) -> TuningProblem:
         overrides=tuple(args.overrides),
         duration_s=args.duration,
         settle_s=args.settle,
+        passive_overrides=tuple(args.passive_overrides),
     )
 
 

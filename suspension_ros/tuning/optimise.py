@@ -36,7 +36,7 @@ from suspension_ros.tuning.objective import (
     constraint_values,
     objective_values,
 )
-from suspension_ros.tuning.problem import PASSIVE_OVERRIDE, TuningProblem
+from suspension_ros.tuning.problem import TuningProblem
 from suspension_ros.tuning.specs import TuningError
 
 __all__ = [
@@ -383,12 +383,10 @@ def reference_runs(problem: TuningProblem, evaluator: Evaluator) -> References:
 
     Returns ``{'passive': (outcomes, None), 'start': (outcomes, x or None)}``: the starting
     point is each road's scenario as given (its x when every road agrees on it, else None); the
-    passive reference is the same with ``controller:type:=passive``.
+    passive reference is :meth:`~suspension_ros.tuning.problem.TuningProblem.passive`.
     """
     roads = range(len(problem.roads))
-    per_road = [
-        [problem.scenario(r, extra=(PASSIVE_OVERRIDE,)), problem.scenario(r)] for r in roads
-    ]
+    per_road = [[problem.passive(r), problem.scenario(r)] for r in roads]
     results = evaluator.run_scenarios(per_road)
     starts = [problem.start_values(r) for r in roads]
     same = all(np.array_equal(s, starts[0]) for s in starts)

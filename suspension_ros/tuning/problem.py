@@ -59,6 +59,9 @@ class TuningProblem:
     settle_s : float
         The first ``settle_s`` seconds of each run are left out of its metrics (the start-up
         transient of a random road), s.
+    passive_overrides : tuple of str
+        What the passive reference changes besides ``controller:type:=passive`` (seed 003's
+        passive car has no cylinder: ``actuator:type:=ideal``).
     """
 
     roads: tuple[Path, ...]
@@ -69,6 +72,7 @@ class TuningProblem:
     overrides: tuple[str, ...] = ()
     duration_s: float | None = None
     settle_s: float = 0.0
+    passive_overrides: tuple[str, ...] = ()
     #: Each road's label (its file name, or its path where names clash).
     labels: tuple[str, ...] = field(default=())
 
@@ -111,6 +115,10 @@ class TuningProblem:
         """
         overrides = [*self.overrides, *extra, *(self.tuned_overrides(x) if x is not None else ())]
         return load_scenario(self.roads[road], overrides=overrides, node_params=NODE_PARAMS)
+
+    def passive(self, road: int) -> Scenario:
+        """The passive reference of road ``road``: controller passive, then passive_overrides."""
+        return self.scenario(road, extra=(PASSIVE_OVERRIDE, *self.passive_overrides))
 
     def start_values(self, road: int) -> np.ndarray:
         """The tuned parameters' values in road ``road``'s scenario (the starting point), (N,)."""
@@ -156,6 +164,7 @@ def check_problem(problem: TuningProblem) -> list[str]:
             )
         base = problem.scenario(r)
         notes.extend(base.warnings)
+        problem.passive(r)
         dt = base.shared.time_step_s
         duration = base.shared.duration_s if problem.duration_s is None else problem.duration_s
         kept = int(round(duration / dt)) - int(round(problem.settle_s / dt))

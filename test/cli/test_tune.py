@@ -156,3 +156,23 @@ def test_a_bad_request_is_one_line_and_exit_2(
 
 def test_the_command_is_installed_by_setup_py() -> None:
     assert "'suspension-tune = suspension_ros.cli.tune:main'" in (ROOT / 'setup.py').read_text()
+
+
+def test_the_passive_reference_takes_its_own_overrides(capsys: pytest.CaptureFixture[str]) -> None:
+    change = 'quarter_car_plant:damping_n_s_per_m:=2000.0'
+    assert main([*SMALL, '--json', '--no-polish', '--maxiter', '0', '--passive-set', change]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    passive = load_scenario(
+        BUMP,
+        overrides=[
+            'controller:type:=skyhook',
+            'duration_s:=1.5',
+            'controller:type:=passive',
+            change,
+        ],
+    )
+    want = full_metrics(simulate(passive))['wk_rms_m_s2']
+    assert doc['runs']['passive']['per_road']['quarter_car_bump.yaml']['wk_rms_m_s2'] == want
+    # The start keeps the scenario's damper.
+    start = doc['runs']['start']['per_road']['quarter_car_bump.yaml']['wk_rms_m_s2']
+    assert start != want
