@@ -251,9 +251,10 @@ def _overlay_header(problem: TuningProblem, feasible: bool) -> list[str]:
             f'the runs also had --set {" --set ".join(problem.overrides)} (not in this file)'
         )
     first = problem.roads[0]
+    given = ''.join(f' -p {o}' for o in problem.overrides)
     lines += [
         'An overlay: give it after the scenario,',
-        f'  suspension-sim {first} THIS_FILE',
+        f'  suspension-sim {first} THIS_FILE{given}',
         f'  suspension-launch launch/quarter_car.launch.yaml scenario:={first} '
         'params_overlay:=THIS_FILE',
     ]

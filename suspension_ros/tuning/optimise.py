@@ -272,6 +272,20 @@ def tune(
             'evaluated: the tuned parameters change nothing here (does the scenario use them? '
             'e.g. a controller gain with another controller type)'
         )
+    span = problem.upper - problem.lower
+    for p, value, low, high, width in zip(problem.params, x, problem.lower, problem.upper, span):
+        side = (
+            'lower'
+            if value <= low + 1e-9 * width
+            else 'upper'
+            if value >= high - 1e-9 * width
+            else None
+        )
+        if side is not None:
+            notes.append(
+                f'{p.label} = {value:g} is on its {side} bound: the optimum may lie beyond it '
+                '(widen the bounds if the parameter may go there)'
+            )
     feasible = is_feasible(problem, outcomes)
     if not feasible:
         notes.append(

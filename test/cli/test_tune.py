@@ -176,3 +176,16 @@ def test_the_passive_reference_takes_its_own_overrides(capsys: pytest.CaptureFix
     # The start keeps the scenario's damper.
     start = doc['runs']['start']['per_road']['quarter_car_bump.yaml']['wk_rms_m_s2']
     assert start != want
+
+
+def test_a_result_on_a_bound_and_a_start_outside_are_reported(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # More skyhook gain always helps over the bump in [0, 100] N*s/m: the optimum is the bound.
+    # The scenario's 3000 N*s/m lies outside the bounds: reported, not searched from.
+    args = [a if a != GAIN else '--param=controller:skyhook_gain_n_s_per_m=0:100' for a in SMALL]
+    assert main(args) == 0
+    captured = capsys.readouterr()
+    assert 'skyhook_gain_n_s_per_m = 100 is on its upper bound' in captured.out
+    assert 'the starting point is outside the bounds' in captured.err
+    assert 'suspension-sim' in captured.out and '-p controller:type:=skyhook' in captured.out
