@@ -189,3 +189,12 @@ def test_a_result_on_a_bound_and_a_start_outside_are_reported(
     assert 'skyhook_gain_n_s_per_m = 100 is on its upper bound' in captured.out
     assert 'the starting point is outside the bounds' in captured.err
     assert 'suspension-sim' in captured.out and '-p controller:type:=skyhook' in captured.out
+
+
+def test_a_parameter_the_controller_does_not_use_is_noted(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # The scenario's controller is passive: its skyhook gain changes nothing.
+    args = [str(BUMP), '--set', 'duration_s:=1.0', GAIN, '--popsize', '3', '--maxiter', '1']
+    assert main([*args, '--no-polish', '--quiet']) == 0
+    assert 'the tuned parameters change nothing here' in capsys.readouterr().out
