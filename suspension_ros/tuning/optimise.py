@@ -17,8 +17,9 @@
    of each range, all N neighbours of a point run as one population: the runs are deterministic
    (seeded roads), so the step only has to stay well above the loop's round-off and below the
    scale on which the objective curves. The polished point replaces the global one only if it
-   is better: feasible (within :data:`FEASIBILITY_TOLERANCE`) where the global one is not, or
-   feasible too and lower.
+   is better: feasible where the global one is not, or feasible too and lower (a constraint
+   counts as met within :data:`~suspension_ros.tuning.specs.FEASIBILITY_TOLERANCE` of its
+   scale).
 """
 
 from __future__ import annotations
@@ -40,7 +41,6 @@ from suspension_ros.tuning.problem import TuningProblem
 from suspension_ros.tuning.specs import TuningError
 
 __all__ = [
-    'FEASIBILITY_TOLERANCE',
     'PolishReport',
     'References',
     'TuneOptions',
@@ -51,10 +51,6 @@ __all__ = [
     'total_violation',
     'tune',
 ]
-
-#: A constraint counts as met within this fraction of its scale (the bound's magnitude): SLSQP
-#: ends on an active constraint to within its own tolerance, not exactly.
-FEASIBILITY_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -164,13 +160,12 @@ def total_violation(problem: TuningProblem, outcomes: tuple[Outcome, ...]) -> fl
 def is_feasible(problem: TuningProblem, outcomes: tuple[Outcome, ...]) -> bool:
     """Whether one vector ran on every road and met every constraint there.
 
-    Within :data:`FEASIBILITY_TOLERANCE` of each constraint's scale (summed over them).
+    Each constraint within :data:`~suspension_ros.tuning.specs.FEASIBILITY_TOLERANCE` of its
+    scale (:meth:`~suspension_ros.tuning.specs.Constraint.satisfied`).
     """
     if any(o.metrics is None for o in outcomes):
         return False
-    return total_violation(problem, outcomes) <= FEASIBILITY_TOLERANCE * max(
-        1, len(problem.constraints) * len(problem.roads)
-    )
+    return all(c.satisfied(o.value(c.key)) for c in problem.constraints for o in outcomes)
 
 
 def _population(x: np.ndarray) -> np.ndarray:

@@ -37,6 +37,7 @@ from suspension_ros.metrics.registry import HIGHER, LOWER, METRICS
 __all__ = [
     'AGGREGATES',
     'DEFAULT_OBJECTIVE',
+    'FEASIBILITY_TOLERANCE',
     'TUNABLE_GROUPS',
     'Constraint',
     'ObjectiveTerm',
@@ -52,6 +53,11 @@ AGGREGATES = ('mean', 'max')
 
 #: The default objective: the Wk-weighted r.m.s. body acceleration a_w (ISO 2631-1, clause 6.3.1).
 DEFAULT_OBJECTIVE = 'wk_rms_m_s2'
+
+#: A constraint counts as met within this fraction of its scale (the bound's magnitude, see
+#: :attr:`Constraint.scale`): SLSQP ends on an active constraint to within its own tolerance, not
+#: exactly on it.
+FEASIBILITY_TOLERANCE = 1e-6
 
 #: Node -> the model group whose parameters can be tuned: what the offline loop builds from the
 #: scenario (core/closed_loop.py: controller, actuator, plant). The road is what a tuning runs
@@ -151,10 +157,14 @@ class Constraint:
         return abs(self.bound) if self.bound != 0.0 else 1.0
 
     def satisfied(self, value: float) -> bool:
-        """Whether ``value`` meets the constraint (NaN never does)."""
+        """Whether ``value`` meets the constraint (NaN never does).
+
+        Within :data:`FEASIBILITY_TOLERANCE` of its scale.
+        """
+        slack = FEASIBILITY_TOLERANCE * self.scale
         if self.op == '<=':
-            return bool(value <= self.bound)
-        return bool(value >= self.bound)
+            return bool(value <= self.bound + slack)
+        return bool(value >= self.bound - slack)
 
 
 _NUMBER = r'[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?'

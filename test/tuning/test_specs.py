@@ -92,6 +92,8 @@ def test_constraints_both_ways() -> None:
     c = parse_constraint('max_suspension_travel_m<=0.08')
     assert c == Constraint('max_suspension_travel_m', '<=', 0.08)
     assert c.satisfied(0.08) and not c.satisfied(0.0801) and not c.satisfied(float('nan'))
+    # Within 1e-6 of the bound: where SLSQP ends on an active constraint.
+    assert c.satisfied(0.08 * (1 + 1e-8)) and not c.satisfied(0.08 * (1 + 1e-5))
     assert c.scale == 0.08
     low = parse_constraint(' min_tire_load_n >= 100 ')
     assert low.op == '>=' and low.satisfied(100.0) and not low.satisfied(99.0)
