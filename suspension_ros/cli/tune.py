@@ -224,6 +224,13 @@ def _problem(args: argparse.Namespace) -> TuningProblem:
         raise TuningError(f'--duration {args.duration!r}: must be > 0 s')
     if args.pareto is not None:
         check_road_holding_key(args.pareto_road_holding)
+    # Before the runs: a tuning that cannot write its result at the end has been run for nothing.
+    if args.out is not None and not args.out.parent.is_dir():
+        raise TuningError(
+            f'{args.out}: cannot write the overlay there: {args.out.parent} is not a folder'
+        )
+    if args.pareto is not None and args.pareto.exists() and not args.pareto.is_dir():
+        raise TuningError(f'{args.pareto}: cannot write the front there: not a folder')
     return TuningProblem(
         roads=tuple(args.roads),
         params=tuple(parse_tuned_param(t) for t in args.param),

@@ -111,10 +111,13 @@ class TuningProblem:
         ------
         ScenarioError, ParameterError
             As :func:`~suspension_ros.core.scenario.load_scenario` (a value a cross-check of the
-            models refuses, for one).
+            models refuses, for one; a file without any node section).
         """
         overrides = [*self.overrides, *extra, *(self.tuned_overrides(x) if x is not None else ())]
-        return load_scenario(self.roads[road], overrides=overrides, node_params=NODE_PARAMS)
+        # An empty road file would run the defaults without a word: refused (EmptyScenarioError).
+        return load_scenario(
+            self.roads[road], overrides=overrides, node_params=NODE_PARAMS, allow_empty=False
+        )
 
     def passive(self, road: int) -> Scenario:
         """The passive reference of road ``road``: controller passive, then passive_overrides."""

@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 from suspension_ros.bags.speed_bag import DriveCycle, write_speed_bag
-from suspension_ros.cli import analyze, params, reproduce, sim, speed_bag, sweep
+from suspension_ros.cli import analyze, params, reproduce, sim, speed_bag, sweep, tune
 
 CONFIG = Path(__file__).resolve().parents[2] / 'config' / 'quarter_car_bump.yaml'
 VEHICLE = CONFIG.parent / 'full_car_bump.yaml'
@@ -40,6 +40,7 @@ TOOLS: dict[str, Callable[[list[str]], int]] = {
     'params': params.main,
     'reproduce': reproduce.main,
     'speed-bag': speed_bag.main,
+    'tune': tune.main,
 }
 
 
@@ -165,6 +166,25 @@ def _sweep(build: Build) -> Build:
         ], subject
 
     return wrapped
+
+
+def _tune(build: Build, *extra: str) -> Build:
+    def wrapped(tmp: Path, b: Bags) -> tuple[list[str], Path]:
+        argv, subject = build(tmp, b)
+        return [*argv, '--param', 'controller:skyhook_gain_n_s_per_m=0:6000', *extra], subject
+
+    return wrapped
+
+
+def _tune_out_under_file(tmp: Path, _: Bags) -> tuple[list[str], Path]:
+    (tmp / 'plain').write_text('x\n')
+    out = tmp / 'plain' / 'tuned.yaml'
+    return [str(CONFIG), '--out', str(out)], out
+
+
+def _tune_pareto_is_file(tmp: Path, _: Bags) -> tuple[list[str], Path]:
+    out = _file('front', 'a file\n')(tmp)
+    return [str(CONFIG), '--pareto', str(out)], out
 
 
 def _sweep_out_is_file(tmp: Path, _: Bags) -> tuple[list[str], Path]:
@@ -553,6 +573,13 @@ CASES: list[Case] = [
     Case('sweep-binary', 'sweep', _sweep(_scenario(BINARY)), ('UTF-8',)),
     Case('sweep-yaml-list', 'sweep', _sweep(_scenario('[1, 2]\n')), ('mapping',)),
     Case('sweep-out-is-file', 'sweep', _sweep_out_is_file, ()),
+    Case('tune-missing', 'tune', _tune(_missing_scenario), ('no such file',)),
+    Case('tune-directory', 'tune', _tune(_directory_scenario), ('directory',)),
+    Case('tune-empty', 'tune', _tune(_scenario(b'')), ('empty',)),
+    Case('tune-binary', 'tune', _tune(_scenario(BINARY)), ('UTF-8',)),
+    Case('tune-yaml-list', 'tune', _tune(_scenario('[1, 2]\n')), ('mapping',)),
+    Case('tune-out-under-file', 'tune', _tune(_tune_out_under_file), ('not a folder',)),
+    Case('tune-pareto-is-file', 'tune', _tune(_tune_pareto_is_file), ('not a folder',)),
     Case('params-missing', 'params', _readme(None), ('no such file',)),
     Case('params-directory', 'params', _readme(None, directory=True), ('directory',)),
     Case('params-binary', 'params', _readme(BINARY), ('UTF-8',)),
