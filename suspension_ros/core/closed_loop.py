@@ -89,7 +89,7 @@ class ClosedLoop:
         self.road: RoadProfile = make_wheel_road(scenario.road, scenario.wheel)
         self.controller: Controller = make_controller(scenario.controller)
         self.actuator: Actuator = make_actuator(scenario.actuator)
-        self.plant = QuarterCar(scenario.plant)
+        self.plant = QuarterCar(scenario.plant, time_step_s=self.dt_s)
         self.k = 0
 
     def step(self) -> StepResult:

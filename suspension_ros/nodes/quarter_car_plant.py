@@ -55,7 +55,9 @@ class QuarterCarPlantNode(ClockOwnerStage):
         super().__init__('quarter_car_plant', **node_kwargs)
         self.params = self.groups[QuarterCarParams]
         self.loop_params = self.groups[PlantLoopParams]
-        self.plant = QuarterCar(self.params)
+        # Prepared for the loop step: in lock-step every step takes the affine RK4 (or its stage
+        # fallback) exactly as the offline loop does, so the two give the same floats.
+        self.plant = QuarterCar(self.params, time_step_s=self.dt_s)
         self.pub_imu = self.create_publisher(Imu, BODY_IMU.name, self.qos)
         self.pub_state = self.create_publisher(JointState, PLANT_STATE.name, self.qos)
         self.pub_clock = (

@@ -47,7 +47,8 @@ from math import isfinite
 
 import numpy as np
 
-from suspension_ros.core.errors import NonFiniteInput, NonFiniteResult, ParameterError
+from suspension_ros.core.errors import NonFiniteInput, ParameterError
+from suspension_ros.core.plant.affine_rk4 import WHERE, AffineRk4Step, check_result
 from suspension_ros.core.plant.factory import make_elements
 from suspension_ros.core.plant.params import QuarterCarParams
 from suspension_ros.core.plant.state import ElementForces, PlantOutputs, PlantState
@@ -60,14 +61,21 @@ class QuarterCar:
     ----------
     params : QuarterCarParams
         Validated parameters.
+    time_step_s : float, optional
+        The loop's step, s. With it, a linear plant takes steps of exactly this length through
+        :class:`~suspension_ros.core.plant.affine_rk4.AffineRk4Step` (RK4 as one affine map,
+        equal to the stage-by-stage RK4 to round-off); steps of any other length, and every step
+        of a plant with nonlinear elements, take the stage-by-stage RK4.
 
     Attributes
     ----------
     elements : SuspensionElements
         The spring, damper, bump stops and friction the parameters select (core/elements).
+    affine : AffineRk4Step or None
+        The affine step at ``time_step_s``; None without one or with nonlinear elements.
     """
 
-    def __init__(self, params: QuarterCarParams) -> None:
+    def __init__(self, params: QuarterCarParams, *, time_step_s: float | None = None) -> None:
         self.params = params
         p = params
         self._ms = p.sprung_mass_kg
@@ -94,11 +102,31 @@ class QuarterCar:
             self._damper_force = self.elements.damper.force_n
             self._extra_forces = self.elements.extra_forces
             self._forces = self._forces_elements  # type: ignore[method-assign]
+        # The linear plant at the loop's step: RK4 as one affine map (core/plant/affine_rk4.py),
+        # the one the offline loop's fast path steps through too.
+        self.affine: AffineRk4Step | None = None
+        if time_step_s is not None and self.elements.is_linear:
+            self.affine = AffineRk4Step(p, time_step_s, self._rk4)
+        self._affine_dt_s = None if self.affine is None else self.affine.dt_s
 
     @property
     def state(self) -> PlantState:
         """Current state."""
         return PlantState(*self._x)
+
+    @property
+    def state_tuple(self) -> tuple[float, float, float, float]:
+        """Current state as ``(z_s m, v_s m/s, z_u m, v_u m/s)``."""
+        return self._x
+
+    @property
+    def held_inputs(self) -> tuple[float, float, float, float]:
+        """What the last step held: road height m, road rate m/s, actuator force N, its length s.
+
+        All 0 before the first step (the flat road, the idle actuator); :meth:`outputs` reads them.
+        """
+        zr, vr = self._held_road
+        return zr, vr, self._held_force, self._held_since_s
 
     def set_state(self, state: PlantState) -> None:
         """Overwrite the state (for tests and initial conditions).
@@ -177,6 +205,35 @@ class QuarterCar:
             unsprung_acceleration_m_s2=(f_tire - f_susp - self._w) / self._mu,
         )
 
+    def outputs_along(
+        self,
+        zs: np.ndarray,
+        vs: np.ndarray,
+        zu: np.ndarray,
+        vu: np.ndarray,
+        zr: np.ndarray,
+        vr: np.ndarray,
+        fa: np.ndarray,
+        h: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`outputs` along a run: suspension force N, tire force N, body acceleration m/s^2.
+
+        Row k: the state ``zs, vs, zu, vu`` (m, m/s) at t_k and the inputs held over the step
+        that led there, road height ``zr`` (m) and rate ``vr`` (m/s) at its start, actuator
+        force ``fa`` (N), its length ``h`` (s); all arrays of one shape. The linear plant only
+        (ValueError otherwise). Elementwise IEEE arithmetic in the order of :meth:`_forces` and
+        :meth:`outputs`, so each element is the float :meth:`outputs` gives at that step.
+        """
+        if not self.elements.is_linear:
+            raise ValueError(
+                'QuarterCar.outputs_along: the linear plant only (nonlinear elements)'
+            )
+        f_susp = -self._ks * (zs - zu) - self._cs * (vs - vu) + fa
+        f_tire = self._w + self._kt * ((zr + vr * h) - zu) + self._ct * (vr - vu)
+        if self._lift_off:
+            f_tire = np.where(f_tire < 0.0, 0.0, f_tire)
+        return f_susp, f_tire, f_susp / self._ms
+
     def element_forces(self) -> ElementForces:
         """The suspension force on the body at the current state.
 
@@ -203,20 +260,37 @@ class QuarterCar:
         (state unchanged) if the step would overflow the state.
         """
         zr, vr, fa = road_height_m, road_rate_m_s, actuator_force_n
-        if not (isfinite(fa) and isfinite(zr) and isfinite(vr) and isfinite(dt_s)):
-            raise NonFiniteInput.first_of(
-                'QuarterCar.step',
-                (
-                    ('dt_s', dt_s),
-                    ('road_height_m', zr),
-                    ('road_rate_m_s', vr),
-                    ('actuator_force_n', fa),
-                ),
-            )
-        if not dt_s > 0.0:
-            raise ParameterError(f'QuarterCar.step: dt_s = {dt_s!r} s, must be > 0')
-        x = self._x
-        h = dt_s
+        if dt_s == self._affine_dt_s:
+            # The prepared step (finite, > 0): the affine map checks the inputs and the result.
+            new = self.affine.advance(*self._x, fa, zr, vr)  # type: ignore[union-attr]
+        else:
+            if not (isfinite(fa) and isfinite(zr) and isfinite(vr) and isfinite(dt_s)):
+                raise NonFiniteInput.first_of(
+                    WHERE,
+                    (
+                        ('dt_s', dt_s),
+                        ('road_height_m', zr),
+                        ('road_rate_m_s', vr),
+                        ('actuator_force_n', fa),
+                    ),
+                )
+            if not dt_s > 0.0:
+                raise ParameterError(f'QuarterCar.step: dt_s = {dt_s!r} s, must be > 0')
+            new = self._rk4(self._x, dt_s, zr, vr, fa)
+            zs, vs, zu, vu = new
+            if not (isfinite(zs) and isfinite(vs) and isfinite(zu) and isfinite(vu)):
+                # Finite inputs of absurd size (1e300 N) overflow RK4; keep the last finite state.
+                check_result(new)
+        self._x = new
+        self._held_road = (zr, vr)
+        self._held_force = fa
+        self._held_since_s = dt_s
+        return self.state
+
+    def _rk4(
+        self, x: tuple[float, float, float, float], h: float, zr: float, vr: float, fa: float
+    ) -> tuple[float, float, float, float]:
+        """Classical RK4 stage by stage over ``h`` (s), inputs held; the new state, unchecked."""
         k1 = self._derivative(x, zr, vr, fa)
         xm = tuple(xi + 0.5 * h * ki for xi, ki in zip(x, k1))
         zr_mid = zr + 0.5 * h * vr
@@ -225,29 +299,7 @@ class QuarterCar:
         k3 = self._derivative(xm, zr_mid, vr, fa)
         xe = tuple(xi + h * ki for xi, ki in zip(x, k3))
         k4 = self._derivative(xe, zr + h * vr, vr, fa)
-        new = tuple(
+        return tuple(  # type: ignore[return-value]
             xi + (h / 6.0) * (a + 2.0 * b + 2.0 * c + d)
             for xi, a, b, c, d in zip(x, k1, k2, k3, k4)
         )
-        zs, vs, zu, vu = new
-        if not (isfinite(zs) and isfinite(vs) and isfinite(zu) and isfinite(vu)):
-            # Finite inputs of absurd size (1e300 N) overflow RK4; keep the last finite state.
-            raise NonFiniteResult.first_of(
-                'QuarterCar.step',
-                tuple(
-                    zip(
-                        (
-                            'sprung_position_m',
-                            'sprung_velocity_m_s',
-                            'unsprung_position_m',
-                            'unsprung_velocity_m_s',
-                        ),
-                        new,
-                    )
-                ),
-            )
-        self._x = new
-        self._held_road = (zr, vr)
-        self._held_force = fa
-        self._held_since_s = h
-        return self.state
