@@ -35,6 +35,14 @@ class IdealActuator:
     def __init__(self, params: ActuatorParams) -> None:
         self.params = params
         self._force_n = 0.0
+        self._max_force_n = params.max_force_n
+        self._tau_s = params.time_constant_s
+        self._rate_n_per_s = params.max_force_rate_n_per_s
+        # The lag's decay exp(-dt / tau) and the rate limit's max move for the last dt: the same
+        # values the expressions give, computed once per step length instead of once per step.
+        self._dt_s = -1.0
+        self._decay = 0.0
+        self._max_move_n = 0.0
 
     @property
     def force_n(self) -> float:
@@ -50,15 +58,32 @@ class IdealActuator:
         checked either. Raises NonFiniteInput (force unchanged) for a non-finite ``dt_s`` or
         demand.
         """
+        force, target = self.advance(dt_s, demand_n)
+        return ActuatorOutput(force, target)
+
+    def advance(self, dt_s: float, demand_n: float) -> tuple[float, float]:
+        """:meth:`step` without the output object: (force at the end of the step N, demand N).
+
+        The demand returned is the saturated one. The offline loop's fast path calls this, the
+        actuator node :meth:`step`: both the same float operations.
+        """
         if not (isfinite(demand_n) and isfinite(dt_s)):
             raise input_error('IdealActuator.step', dt_s, demand_n)
-        p = self.params
-        target = min(max(demand_n, -p.max_force_n), p.max_force_n)
+        if dt_s != self._dt_s:
+            self._decay = exp(-dt_s / self._tau_s) if self._tau_s > 0.0 else 0.0
+            self._max_move_n = self._rate_n_per_s * dt_s
+            self._dt_s = dt_s
+        # min(max(u, -F_max), F_max) and min(max(move, -m), m) written out: the same result for
+        # every float (max(a, b) is b if b > a else a, min(a, b) is b if b < a else a), without
+        # four builtin calls.
+        f_max = self._max_force_n
+        target = -f_max if -f_max > demand_n else demand_n
+        target = f_max if f_max < target else target
         f = self._force_n
-        if p.time_constant_s > 0.0:
-            lagged = target + (f - target) * exp(-dt_s / p.time_constant_s)
-        else:
-            lagged = target
-        max_move = p.max_force_rate_n_per_s * dt_s
-        self._force_n = f + min(max(lagged - f, -max_move), max_move)
-        return ActuatorOutput(self._force_n, target)
+        lagged = target + (f - target) * self._decay if self._tau_s > 0.0 else target
+        move = lagged - f
+        m = self._max_move_n
+        move = -m if -m > move else move
+        move = m if m < move else move
+        self._force_n = f + move
+        return self._force_n, target

@@ -122,3 +122,27 @@ def test_ideal_actuator_does_not_read_the_state_it_says_it_does_not_need() -> No
         assert fa == fb
     for kind in ('semi_active', 'pneumatic', 'hydraulic'):
         assert needs_state(make_actuator(dataclasses.replace(p, type=kind)))
+
+
+def _old_step(p: ActuatorParams, f: float, dt: float, demand: float) -> tuple[float, float]:
+    """The ideal actuator's step as written before ``advance`` (min/max, exp every step)."""
+    target = min(max(demand, -p.max_force_n), p.max_force_n)
+    lagged = target + (f - target) * math.exp(-dt / p.time_constant_s)
+    max_move = p.max_force_rate_n_per_s * dt
+    return f + min(max(lagged - f, -max_move), max_move), target
+
+
+@pytest.mark.parametrize('rate', [1.0e6, 1.0e5])
+def test_advance_gives_the_floats_of_min_max_and_exp_every_step(rate: float) -> None:
+    """Saturated, rate-limited and free steps, uneven step lengths: the very same floats."""
+    p = ActuatorParams(time_constant_s=0.005, max_force_n=3000.0, max_force_rate_n_per_s=rate)
+    act = IdealActuator(p)
+    rng = np.random.default_rng(11)
+    f = 0.0
+    for k in range(3000):
+        dt = 0.001 if k % 7 else float(rng.uniform(1e-4, 3e-3))
+        demand = float(rng.normal(0.0, 4000.0))
+        f, target = _old_step(p, f, dt, demand)
+        assert act.advance(dt, demand) == (f, target)
+        assert act.force_n == f
+    assert abs(f) <= 3000.0
