@@ -37,6 +37,18 @@ class Controller(Protocol):
     def command(self, dt_s: float, measured: ControllerInput) -> float: ...
 
 
+class StateFeedback(Protocol):
+    """A law that is a function of the plant state and the road height alone (no memory, no time).
+
+    ``state_feedback(z_s, v_s, z_u, v_u, z_r)`` (m, m/s, m, m/s, m) returns the demanded force in
+    N, and the law's :meth:`Controller.command` returns the same float for the same measurements
+    (it calls it). The offline loop's fast path calls it on plain floats, without building a
+    :class:`ControllerInput` per step.
+    """
+
+    def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float: ...
+
+
 def measurements_of(law: Controller) -> frozenset[str]:
     """The measurements ``law`` reads besides the state (all of them unless it says otherwise)."""
     return frozenset(getattr(law, 'measurements', MEASUREMENTS))

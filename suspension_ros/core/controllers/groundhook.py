@@ -27,4 +27,15 @@ class GroundhookController:
 
     def command(self, dt_s: float, measured: ControllerInput) -> float:
         """Demanded force ``+c_gnd * v_u``, N."""
-        return self.gain_n_s_per_m * measured.state.unsprung_velocity_m_s
+        s = measured.state
+        return self.state_feedback(
+            s.sprung_position_m,
+            s.sprung_velocity_m_s,
+            s.unsprung_position_m,
+            s.unsprung_velocity_m_s,
+            0.0,  # the road height, which this law does not read
+        )
+
+    def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
+        """Demanded force ``+c_gnd v_u``, N (:class:`~.base.StateFeedback`)."""
+        return self.gain_n_s_per_m * vu

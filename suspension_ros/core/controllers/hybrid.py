@@ -35,7 +35,14 @@ class HybridController:
     def command(self, dt_s: float, measured: ControllerInput) -> float:
         """Demanded force, N."""
         s = measured.state
-        return (
-            self._ground_n_s_per_m * s.unsprung_velocity_m_s
-            - self._sky_n_s_per_m * s.sprung_velocity_m_s
+        return self.state_feedback(
+            s.sprung_position_m,
+            s.sprung_velocity_m_s,
+            s.unsprung_position_m,
+            s.unsprung_velocity_m_s,
+            0.0,  # the road height, which this law does not read
         )
+
+    def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
+        """Demanded force, N (:class:`~.base.StateFeedback`)."""
+        return self._ground_n_s_per_m * vu - self._sky_n_s_per_m * vs

@@ -166,11 +166,15 @@ class LqrController:
     def command(self, dt_s: float, measured: ControllerInput) -> float:
         """Demanded force ``-K x``, N."""
         s = measured.state
-        k1, k2, k3, k4 = self._k
-        zu = s.unsprung_position_m
-        return -(
-            k1 * (s.sprung_position_m - zu)
-            + k2 * s.sprung_velocity_m_s
-            + k3 * (zu - measured.road.height_m)
-            + k4 * s.unsprung_velocity_m_s
+        return self.state_feedback(
+            s.sprung_position_m,
+            s.sprung_velocity_m_s,
+            s.unsprung_position_m,
+            s.unsprung_velocity_m_s,
+            measured.road.height_m,
         )
+
+    def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
+        """Demanded force ``-K x``, N (:class:`~.base.StateFeedback`)."""
+        k1, k2, k3, k4 = self._k
+        return -(k1 * (zs - zu) + k2 * vs + k3 * (zu - zr) + k4 * vu)

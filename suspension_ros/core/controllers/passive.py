@@ -13,3 +13,7 @@ class PassiveController:
 
     def command(self, dt_s: float, measured: ControllerInput) -> float:
         return 0.0
+
+    def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
+        """0 N (:class:`~suspension_ros.core.controllers.base.StateFeedback`)."""
+        return 0.0

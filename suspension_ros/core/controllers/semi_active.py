@@ -41,9 +41,18 @@ class ClippedSkyhookController:
     def command(self, dt_s: float, measured: ControllerInput) -> float:
         """Demanded force, N: ``-c_sky v_s`` where a damper can give it, else 0."""
         s = measured.state
-        v_s = s.sprung_velocity_m_s
-        if v_s * (v_s - s.unsprung_velocity_m_s) > 0.0:
-            return -self.gain_n_s_per_m * v_s
+        return self.state_feedback(
+            s.sprung_position_m,
+            s.sprung_velocity_m_s,
+            s.unsprung_position_m,
+            s.unsprung_velocity_m_s,
+            0.0,  # the road height, which this law does not read
+        )
+
+    def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
+        """Demanded force, N (:class:`~.base.StateFeedback`)."""
+        if vs * (vs - vu) > 0.0:
+            return -self.gain_n_s_per_m * vs
         return 0.0
 
 
@@ -63,7 +72,16 @@ class OnOffSkyhookController:
     def command(self, dt_s: float, measured: ControllerInput) -> float:
         """Demanded force ``-c v_rel``, N, with c = c_on or c_off (N*s/m)."""
         s = measured.state
-        v_s = s.sprung_velocity_m_s
-        v_rel = v_s - s.unsprung_velocity_m_s
-        c = self.on_n_s_per_m if v_s * v_rel > 0.0 else self.off_n_s_per_m
+        return self.state_feedback(
+            s.sprung_position_m,
+            s.sprung_velocity_m_s,
+            s.unsprung_position_m,
+            s.unsprung_velocity_m_s,
+            0.0,  # the road height, which this law does not read
+        )
+
+    def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
+        """Demanded force ``-c v_rel``, N (:class:`~.base.StateFeedback`)."""
+        v_rel = vs - vu
+        c = self.on_n_s_per_m if vs * v_rel > 0.0 else self.off_n_s_per_m
         return -c * v_rel
