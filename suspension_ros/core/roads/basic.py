@@ -5,7 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from suspension_ros.core.roads.sample import RoadSample
+import numpy as np
+
+from suspension_ros.core.roads.sample import RoadSample, sample_where
 
 _HALF_NS = 0.5e-9
 
@@ -15,6 +17,10 @@ class FlatRoad:
 
     def sample(self, time_s: float) -> RoadSample:
         return RoadSample(0.0, 0.0)
+
+    def sample_times(self, times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Zeros (:class:`~suspension_ros.core.roads.sample.RunSampled`)."""
+        return np.zeros(times_s.shape), np.zeros(times_s.shape)
 
 
 @dataclass(frozen=True)
@@ -37,6 +43,18 @@ class StepRoad:
         rate = self.height_m / self.rise_time_s
         return RoadSample(rate * tau, rate)
 
+    def sample_times(self, times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`sample` at every time (:class:`~suspension_ros.core.roads.sample.RunSampled`).
+
+        The same comparisons on the same differences (elementwise IEEE arithmetic, as the scalar
+        one); the ramp's samples come from :meth:`sample` itself.
+        """
+        tau = times_s - self.start_time_s
+        top = tau >= self.rise_time_s - _HALF_NS
+        heights, rates = sample_where(self, times_s, (tau >= 0.0) & ~top)
+        heights[top] = self.height_m
+        return heights, rates
+
 
 @dataclass(frozen=True)
 class CosineBump:
@@ -56,6 +74,15 @@ class CosineBump:
             0.5 * self.height_m * (1.0 - math.cos(k * x)),
             0.5 * self.height_m * k * self.speed_m_s * math.sin(k * x),
         )
+
+    def sample_times(self, times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`sample` at every time (:class:`~suspension_ros.core.roads.sample.RunSampled`).
+
+        Zero off the bump (the same ``x``, elementwise IEEE arithmetic as the scalar one, and the
+        same comparisons); on it, :meth:`sample` itself.
+        """
+        x = self.speed_m_s * (times_s - self.start_time_s)
+        return sample_where(self, times_s, ~((x < 0.0) | (x > self.length_m)))
 
     @property
     def duration_s(self) -> float:

@@ -30,8 +30,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from suspension_ros.core.roads.params import EDGE_SHAPES
-from suspension_ros.core.roads.sample import RoadSample
+from suspension_ros.core.roads.sample import RoadSample, sample_where
 
 
 @dataclass(frozen=True)
@@ -127,3 +129,12 @@ class PlateauFeature:
     def sample(self, time_s: float) -> RoadSample:
         z, slope = self.height_at(self.speed_m_s * (time_s - self.start_time_s))
         return RoadSample(z, self.speed_m_s * slope)
+
+    def sample_times(self, times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`sample` at every time (:class:`~suspension_ros.core.roads.sample.RunSampled`).
+
+        Zero off the feature (the same ``x``, elementwise IEEE arithmetic as the scalar one, and
+        the same comparisons as :meth:`height_at`); on it, :meth:`sample` itself.
+        """
+        x = self.speed_m_s * (times_s - self.start_time_s)
+        return sample_where(self, times_s, ~((x < 0.0) | (x > self.length_m)))

@@ -26,6 +26,8 @@ front wheel, not a fixed time later.
 
 from __future__ import annotations
 
+import numpy as np
+
 from suspension_ros.core.errors import ParameterError
 from suspension_ros.core.roads.factory import make_road
 from suspension_ros.core.roads.params import TOPIC_SPEED_SOURCES, RoadParams, RoadWheelParams
@@ -80,6 +82,21 @@ class WheelRoad:
         return RoadSample(
             s.height_m, s.rate_m_s * self.speed.speed_m_s(time_s) / self.reference_speed_m_s
         )
+
+    def sample_times(self, times_s: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """:meth:`sample` at every time at once, or None where it cannot be bit for bit.
+
+        At constant speed, when the profile has ``sample_times``
+        (:class:`~suspension_ros.core.roads.sample.RunSampled`): the front wheel's is the
+        profile's, the rear wheel's the profile's at ``t - L / v_ref`` (the same subtraction,
+        elementwise). Under a speed law, or for a profile without it, None: sample per step.
+        """
+        sample_times = getattr(self.profile, 'sample_times', None)
+        if self.speed is not None or sample_times is None:
+            return None
+        if self.behind_m == 0.0:
+            return sample_times(times_s)
+        return sample_times(times_s - self.delay_s)
 
     def ready(self, time_s: float) -> bool:
         """Whether the speed at ``time_s`` is known (always, unless it is measured).
