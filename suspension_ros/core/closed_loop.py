@@ -8,19 +8,25 @@ Per step k (t_k = k * dt, the lock-step protocol of the node graph):
 3. the plant integrates to t_k+1 with the road sample and the actuator force of step k.
 
 The node shells call these same objects in this same order, so a lock-step run of the graph and
-:func:`simulate` give the same numbers.
+:func:`simulate` give the same numbers. The common configurations (the linear plant, the ideal
+actuator, a state-feedback law; :mod:`~suspension_ros.core.offline.fast_loop`) take a fast path
+that calls the float-level methods these objects are built on, without an object per step: the
+same floats, several times faster. The others step :class:`ClosedLoop` (the general path).
 
 A run that diverges (an unstable time step, absurd stiffness, a road that throws the state away)
 stops with :class:`DivergenceError` at the first step whose state is NaN or infinite (or whose
 models raise an arithmetic error or refuse a non-finite value), naming the step, its time and the
 variable; the check is one ``math.isfinite`` on the sum of the four state values per step (about
-1 % of a step here), the other recorded channels are checked once at the end, on whole arrays.
+1 % of a step here; on the fast path the plant's step makes it, NonFiniteResult), the other
+recorded channels are checked once at the end, on whole arrays.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NoReturn
 
 import numpy as np
 
@@ -29,6 +35,7 @@ from suspension_ros.core.actuators.factory import make_actuator
 from suspension_ros.core.controllers.base import Controller, ControllerInput
 from suspension_ros.core.controllers.factory import make_controller
 from suspension_ros.core.errors import ParameterError, SuspensionError
+from suspension_ros.core.offline.fast_loop import general_path_reason, run_fast
 from suspension_ros.core.plant.linear import modes
 from suspension_ros.core.plant.quarter_car import QuarterCar
 from suspension_ros.core.plant.state import PlantOutputs, PlantState
@@ -92,6 +99,11 @@ class ClosedLoop:
         self.plant = QuarterCar(scenario.plant, time_step_s=self.dt_s)
         self.k = 0
 
+    @property
+    def general_path_reason(self) -> str | None:
+        """Why :func:`simulate` runs these models on the general path; None: the fast path."""
+        return general_path_reason(self.plant, self.controller, self.actuator)
+
     def step(self) -> StepResult:
         """Run step k and advance the plant to t_k+1."""
         stamp_ns = self.k * self.dt_ns
@@ -108,8 +120,16 @@ class ClosedLoop:
         return StepResult(stamp_ns, state, outputs, road, command, actuator)
 
 
-def simulate(scenario: Scenario, duration_s: float | None = None) -> RunRecord:
-    """Run a scenario offline for ``duration_s`` (default: the scenario's); record every step."""
+def simulate(
+    scenario: Scenario, duration_s: float | None = None, *, fast: bool = True
+) -> RunRecord:
+    """Run a scenario offline for ``duration_s`` (default: the scenario's); record every step.
+
+    The common configurations run on the fast path
+    (:mod:`~suspension_ros.core.offline.fast_loop`; :attr:`ClosedLoop.general_path_reason` says
+    why a scenario does not), the others step :class:`ClosedLoop`; both give the same floats, the
+    node graph's. ``fast=False`` takes the general path for every scenario (for comparisons).
+    """
     loop = ClosedLoop(scenario)
     duration = scenario.shared.duration_s if duration_s is None else duration_s
     if not duration > 0.0:
@@ -118,23 +138,45 @@ def simulate(scenario: Scenario, duration_s: float | None = None) -> RunRecord:
             '(0, "until stopped", is for the node graph)'
         )
     n = int(round(duration / loop.dt_s))
+
+    def diverged(k: int, exc: Exception) -> NoReturn:
+        # OverflowError in x**n, math domain errors, or a model refusing a non-finite input or
+        # result (such errors name the variable as ``input_name`` and its ``value``).
+        name, value = getattr(exc, 'input_name', None), getattr(exc, 'value', None)
+        if isinstance(name, str) and isinstance(value, float):
+            where = getattr(exc, 'where', type(exc).__name__)
+            _raise_diverged(
+                scenario, k, loop.dt_ns, ((name, value),), f'in {where}, integrating step {k}'
+            )
+        _raise_diverged(scenario, k, loop.dt_ns, (), f'{type(exc).__name__} in the models: {exc}')
+
+    if fast and loop.general_path_reason is None:
+        # The plant's own step never commits a non-finite state (NonFiniteResult), so the fast
+        # path needs no state check of its own; the outputs are checked below, as here.
+        rec = run_fast(
+            loop.road, loop.controller, loop.actuator, loop.plant, loop.dt_ns, n, diverged
+        )
+    else:
+        rec = _run_general(scenario, loop, n, diverged)
+    # The rest of a row (outputs, road, command, actuator) is checked once, on whole arrays: a
+    # non-finite value there makes the next state non-finite, except in the last row.
+    _check_record(scenario, rec, loop.dt_ns)
+    rec.static_tire_load_n = scenario.plant.static_tire_load_n
+    rec.label = scenario.source
+    return rec
+
+
+def _run_general(
+    scenario: Scenario, loop: ClosedLoop, n: int, diverged: Callable[[int, Exception], NoReturn]
+) -> RunRecord:
+    """:func:`simulate` through :meth:`ClosedLoop.step`, every model object as the nodes use it."""
     rec = RunRecord.empty(n)
     isfinite = math.isfinite
     for k in range(n):
         try:
             r = loop.step()
         except (ArithmeticError, ValueError) as exc:
-            # OverflowError in x**n, math domain errors, or a model refusing a non-finite input or
-            # result (such errors name the variable as ``input_name`` and its ``value``).
-            name, value = getattr(exc, 'input_name', None), getattr(exc, 'value', None)
-            if isinstance(name, str) and isinstance(value, float):
-                where = getattr(exc, 'where', type(exc).__name__)
-                _raise_diverged(
-                    scenario, k, loop.dt_ns, ((name, value),), f'in {where}, integrating step {k}'
-                )
-            _raise_diverged(
-                scenario, k, loop.dt_ns, (), f'{type(exc).__name__} in the models: {exc}'
-            )
+            diverged(k, exc)
         st = r.state
         # One test per step: a sum is finite only if every term is (an overflow of finite terms is
         # told apart below).
@@ -171,11 +213,6 @@ def simulate(scenario: Scenario, duration_s: float | None = None) -> RunRecord:
         rec.command_n[k] = r.command_n
         rec.actuator_force_n[k] = r.actuator.force_n
         rec.actuator_demand_n[k] = r.actuator.demand_n
-    # The rest of a row (outputs, road, command, actuator) is checked once, on whole arrays: a
-    # non-finite value there makes the next state non-finite, except in the last row.
-    _check_record(scenario, rec, loop.dt_ns)
-    rec.static_tire_load_n = scenario.plant.static_tire_load_n
-    rec.label = scenario.source
     return rec
 
 
@@ -259,7 +296,7 @@ def _stability_hint(scenario: Scenario) -> str:
 
 def _raise_diverged(
     scenario: Scenario, k: int, dt_ns: int, bad: tuple[tuple[str, float], ...], where: str
-) -> None:
+) -> NoReturn:
     t_s = k * dt_ns / NS_PER_S
     what = ', '.join(f'{name} = {value!r}' for name, value in bad) if bad else 'no value'
     names = tuple(name for name, _ in bad)

@@ -150,11 +150,13 @@ def test_divergence_error_from_a_nan_state_and_from_a_nan_output(
             )
         return r
 
+    # ClosedLoop.step is the general path's (fast=False); the fast path's errors are compared with
+    # it in test/core/offline/test_fast_loop.py.
     monkeypatch.setattr(closed_loop.ClosedLoop, 'step', nan_state_at_7)
     with pytest.raises(
         closed_loop.DivergenceError, match=r'step 7 \(t = 0.007 s\): sprung_velocity_m_s = nan'
     ) as info:
-        closed_loop.simulate(scenario, 0.02)
+        closed_loop.simulate(scenario, 0.02, fast=False)
     assert (info.value.step, info.value.variables) == (7, ('sprung_velocity_m_s',))
     assert info.value.time_s == pytest.approx(0.007)
 
@@ -168,7 +170,7 @@ def test_divergence_error_from_a_nan_state_and_from_a_nan_output(
 
     monkeypatch.setattr(closed_loop.ClosedLoop, 'step', nan_command_last)
     with pytest.raises(closed_loop.DivergenceError, match=r'step 19 .*command_n = inf') as info:
-        closed_loop.simulate(scenario, 0.02)
+        closed_loop.simulate(scenario, 0.02, fast=False)
     assert info.value.variables == ('command_n',)
 
 
