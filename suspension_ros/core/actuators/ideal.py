@@ -18,7 +18,7 @@ refused as well: no working controller asks for it, so it is a fault to report, 
 
 from __future__ import annotations
 
-from math import exp, isfinite
+from math import copysign, exp, isfinite
 
 from suspension_ros.core.actuators.base import ActuatorOutput, input_error
 from suspension_ros.core.actuators.params import ActuatorParams
@@ -48,6 +48,16 @@ class IdealActuator:
     def force_n(self) -> float:
         """Achieved force, N."""
         return self._force_n
+
+    @property
+    def idle(self) -> bool:
+        """Whether the force is exactly +0.0 N: a demand of 0 N then keeps it there for ever.
+
+        From f = +0.0 with u = 0.0: target 0.0, lagged 0.0 + 0.0 * decay = 0.0, move 0.0, force
+        0.0 + 0.0 = +0.0, for every step length; :meth:`advance` returns (0.0, 0.0). The offline
+        loop's fast path skips the actuator of a passive run on this.
+        """
+        return self._force_n == 0.0 and copysign(1.0, self._force_n) > 0.0
 
     def step(
         self, dt_s: float, demand_n: float, state: PlantState | None = None

@@ -95,7 +95,18 @@ def run_fast(
     zs, vs, zu, vu = plant.state_tuple
     k = 0
     try:
-        if law is None:
+        if law is None and actuator.idle:
+            # Passive from rest: the actuator's advance(dt, 0.0) returns (0.0, 0.0) at every step
+            # (IdealActuator.idle), so the force and demand rows stay the zeros they are.
+            for k in range(steps):
+                zr = zrl[k]
+                vr = vrl[k]
+                zs_l[k] = zs
+                vs_l[k] = vs
+                zu_l[k] = zu
+                vu_l[k] = vu
+                zs, vs, zu, vu = advance(zs, vs, zu, vu, 0.0, zr, vr)
+        elif law is None:
             for k in range(steps):
                 zr = zrl[k]
                 vr = vrl[k]

@@ -10,19 +10,28 @@ linear in the state and the inputs, and so is the step::
     x_k+1 = Phi x_k + Gamma [F_a, z_r, v_r]
 
 ``Phi = I + hA + (hA)^2/2 + (hA)^3/6 + (hA)^4/24``; ``Gamma`` collects what the four stages make of
-the inputs. Both are computed here once, by running the RK4 stages on linear forms in exact
-rational arithmetic (:class:`fractions.Decimal`, the float parameters taken exactly) and rounding
-each entry to the nearest float once. The step is then 28 multiplications and 24 additions, about
-half of the four derivative evaluations of the stage-by-stage RK4, and equal to it in exact
-arithmetic: the floats differ at round-off only.
+the inputs. Both are computed once, by running the RK4 stages on affine forms in 80-digit decimal
+arithmetic (the float parameters taken exactly) and rounding each coefficient to the nearest
+float once.
+
+The step is evaluated in increments of the differences the forces depend on, ``d = z_s - z_u``,
+``dv = v_s - v_u``, ``e = z_r - z_u``, ``ev = v_r - v_u``: a common shift of all heights changes no
+force, and a common velocity V adds ``V h`` to each height, so ::
+
+    z_s += h v_u + a . r      v_s += b . r      z_u += h v_u + c . r      v_u += g . r
+
+with ``r = [d, dv, e, ev, F_a]`` (``h v_u`` is the coefficient computed, which is h). That is 22
+multiplications and 26 additions, about half of the four derivative evaluations of the
+stage-by-stage RK4, equal to it in exact arithmetic (the floats differ at round-off only), and
+like RK4 it adds a small increment to the state.
 
 Tire lift-off (the clamp of the tire force at 0) makes a step nonlinear only when a stage's tire
-force would be negative. The stage tire forces ``T_i`` (i = 1..4) are affine in ``y = [z_s, v_s,
-z_u, v_u, F_a, z_r, v_r]`` too: ``T_i = T_1 + delta_i . y``. With ``m_j = max_i |delta_ij|`` (the
-deltas are O(h)), ``T_1 >= margin + sum_j m_j |y_j|`` guarantees every ``T_i >= margin > 0``: the
-clamp cannot act and the affine step is exact. Steps that fail this cheap sufficient test (the
-tire near or past lift-off) take the stage-by-stage RK4 of the plant. ``margin`` (1e-9 of the
-static load) covers the round-off of the test itself.
+force would be negative. The stage tire forces ``T_i`` (i = 1..4) are affine too, and depend on
+the same differences: ``T_i = T_1 + delta_i . r`` with ``T_1 = W + k_t e + c_t ev``. With ``n_j =
+max_i |delta_ij|`` (the deltas are O(h)), ``T_1 >= margin + sum_j n_j |r_j|`` guarantees every
+``T_i >= margin > 0``: the clamp cannot act and the affine step is exact. Steps that fail this
+cheap sufficient test (the tire near or past lift-off) take the stage-by-stage RK4 of the plant.
+``margin`` (1e-9 of the static load) covers the round-off of the test itself.
 
 The quarter-car plant (:meth:`QuarterCar.step <suspension_ros.core.plant.quarter_car.QuarterCar
 .step>`, what the plant node calls) and the offline loop's fast path
@@ -130,34 +139,84 @@ def _exact_step(p: QuarterCarParams, h: Decimal) -> tuple[list[_Form], list[_For
 
 def affine_rk4_matrices(
     p: QuarterCarParams, dt_s: float
-) -> tuple[tuple[tuple[float, ...], ...], tuple[tuple[float, ...], ...], tuple[float, ...]]:
-    """``Phi`` (4 x 4), ``Gamma`` (4 x 3) and the lift-off bound's weights (7) of one RK4 step.
+) -> tuple[tuple[tuple[float, ...], ...], tuple[tuple[float, ...], ...]]:
+    """``Phi`` (4 x 4) and ``Gamma`` (4 x 3) of one RK4 step, ``x_k+1 = Phi x_k + Gamma u``.
 
-    The linear contact model (tire damping included, lift-off ignored), ``dt_s`` in s. ``Phi``
-    and ``Gamma`` (inputs ``[F_a N, z_r m, v_r m/s]``) in state order ``[z_s, v_s, z_u, v_u]``,
-    each entry the exact result (to 80 digits) rounded to the nearest float. The weights ``m_j >=
-    max_i |T_i - T_1|_j`` over the stages, for ``y = [z_s, v_s, z_u, v_u, F_a, z_r, v_r]`` (N per
-    unit of each), rounded up.
+    The linear contact model (tire damping included, lift-off ignored), ``dt_s`` in s; state
+    order ``[z_s, v_s, z_u, v_u]``, inputs ``u = [F_a N, z_r m, v_r m/s]``; each entry the exact
+    result (to 80 digits) rounded to the nearest float. For analysis and tests: the step itself
+    uses the same map in increments (:class:`AffineRk4Step`).
     """
     with localcontext() as ctx:
         ctx.prec = DIGITS
-        new, tires = _exact_step(p, Decimal(dt_s))
-        return _rounded(new, tires)
+        new, _ = _exact_step(p, Decimal(dt_s))
+        phi = tuple(tuple(float(c) for c in row[:4]) for row in new)
+        gamma = tuple(tuple(float(c) for c in row[4:]) for row in new)
+    return phi, gamma
 
 
-def _rounded(
-    new: list[_Form], tires: list[_Form]
-) -> tuple[tuple[tuple[float, ...], ...], tuple[tuple[float, ...], ...], tuple[float, ...]]:
-    phi = tuple(tuple(float(c) for c in row[:4]) for row in new)
-    gamma = tuple(tuple(float(c) for c in row[4:]) for row in new)
-    weights = []
-    for j in range(_N):
-        m = max(abs(t[j] - tires[0][j]) for t in tires[1:])
-        value = float(m)
-        if Decimal(value) < m:  # round up: the bound must not be smaller than the exact one
-            value = nextafter(value, inf)
-        weights.append(value)
-    return phi, gamma, tuple(weights)
+def _relative(form: _Form) -> tuple[Decimal, Decimal, list[Decimal]]:
+    """A form over y in the coordinates ``z_u, v_u, [d, dv, e, ev, F_a]``.
+
+    ``d = z_s - z_u``, ``dv = v_s - v_u``, ``e = z_r - z_u``, ``ev = v_r - v_u``: substitutes
+    ``z_s = z_u + d``, ``v_s = v_u + dv``, ``z_r = z_u + e``, ``v_r = v_u + ev``. Returns (the
+    ``z_u`` coefficient, the ``v_u`` coefficient, the five others).
+    """
+    c = form
+    return (
+        c[_ZS] + c[_ZU] + c[_ZR],
+        c[_VS] + c[_VU] + c[_VR],
+        [c[_ZS], c[_VS], c[_ZR], c[_VR], c[_FA]],
+    )
+
+
+def increment_coefficients(
+    p: QuarterCarParams, dt_s: float
+) -> tuple[tuple[tuple[float, ...], ...], tuple[float, ...]]:
+    """The step in increments, and the lift-off test's weights (module docstring).
+
+    Returns ``rows`` and ``weights``. ``rows[i]`` gives the increment of state ``i`` (order
+    ``[z_s, v_s, z_u, v_u]``) over one step as a combination of ``[v_u, d, dv, e, ev, F_a]``
+    (``d = z_s - z_u``, ``dv = v_s - v_u``, ``e = z_r - z_u``, ``ev = v_r - v_u``); the velocity
+    rows have 0 for ``v_u``. ``weights`` ``[n_d, n_dv, n_e, n_ev, n_F]`` bound ``|T_i - T_1|``,
+    i = 2..4, by ``sum n_j |r_j|`` (N per unit, rounded up).
+
+    The forces depend on differences only, so a common shift of the three heights changes no
+    increment, and a common velocity shift V moves each height by V h: the ``z_u`` coefficients
+    vanish and the ``v_u`` ones are h and 0. Checked here to 60 digits.
+    """
+    with localcontext() as ctx:
+        ctx.prec = DIGITS
+        h = Decimal(dt_s)
+        new, tires = _exact_step(p, h)
+        tiny = Decimal(10) ** -60
+        rows = []
+        for i, form in enumerate(new):
+            zu, vu, rest = _relative(_add(form, _unit(i), -1))
+            expected_vu = h if i in (0, 2) else Decimal(0)
+            if abs(zu) > tiny or abs(vu - expected_vu) > tiny * h:
+                raise ArithmeticError(
+                    f'increment_coefficients: state {STATE_NAMES[i]}: z_u coefficient {zu}, v_u '
+                    f'coefficient {vu}: the translation invariance failed'
+                )
+            velocity = [float(vu)] if i in (0, 2) else []
+            rows.append(tuple(velocity + [float(c) for c in rest]))
+        weights = []
+        deltas = [_relative(_add(t, tires[0], -1)) for t in tires[1:]]
+        if any(
+            abs(zu) > tiny * Decimal(p.tire_stiffness_n_per_m) or abs(vu) > tiny
+            for zu, vu, _ in deltas
+        ):
+            raise ArithmeticError(
+                'increment_coefficients: the stage tire forces are not invariant'
+            )
+        for j in range(5):
+            m = max(abs(rest[j]) for _, _, rest in deltas)
+            value = float(m)
+            if Decimal(value) < m:  # round up: the bound must not be smaller than the exact one
+                value = nextafter(value, inf)
+            weights.append(value)
+    return tuple(rows), tuple(weights)
 
 
 class AffineRk4Step:
@@ -178,7 +237,7 @@ class AffineRk4Step:
         if not (isfinite(dt_s) and dt_s > 0.0):
             raise ValueError(f'AffineRk4Step: dt_s = {dt_s!r} s, must be finite and > 0')
         self.dt_s = dt_s
-        self.phi, self.gamma, self.bound_weights = affine_rk4_matrices(params, dt_s)
+        self.rows, self.bound_weights = increment_coefficients(params, dt_s)
         self.lift_off = params.tire_lift_off
         self._stages = stages
         self._w = params.static_tire_load_n
@@ -191,11 +250,9 @@ class AffineRk4Step:
 
     def _build_advance(self) -> Callable[..., State]:
         """The step as a closure over plain floats (local names: the cheapest lookups)."""
-        (p00, p01, p02, p03), (p10, p11, p12, p13), (p20, p21, p22, p23), (p30, p31, p32, p33) = (
-            self.phi
-        )
-        (g00, g01, g02), (g10, g11, g12), (g20, g21, g22), (g30, g31, g32) = self.gamma
-        m_zs, m_vs, m_zu, m_vu, m_fa, m_zr, m_vr = self.bound_weights
+        (a0, a1, a2, a3, a4, a5), (b1, b2, b3, b4, b5) = self.rows[0], self.rows[1]
+        (c0, c1, c2, c3, c4, c5), (e1, e2, e3, e4, e5) = self.rows[2], self.rows[3]
+        n_d, n_dv, n_e, n_ev, n_fa = self.bound_weights
         w, kt, ct, margin, h = self._w, self._kt, self._ct, self._margin, self.dt_s
         lift_off, stages, owner = self.lift_off, self._stages, self
 
@@ -211,28 +268,30 @@ class AffineRk4Step:
             # finite terms that overflows is told apart by the exact test).
             if not isfinite(zr + vr + fa):
                 _check_inputs(h, zr, vr, fa)
+            d = zs - zu
+            dv = vs - vu
+            e = zr - zu
+            ev = vr - vu
             if lift_off and (
-                w + kt * (zr - zu) + ct * (vr - vu)
+                w + kt * e + ct * ev
                 < margin
-                + m_zs * abs(zs)
-                + m_vs * abs(vs)
-                + m_zu * abs(zu)
-                + m_vu * abs(vu)
-                + m_fa * abs(fa)
-                + m_zr * abs(zr)
-                + m_vr * abs(vr)
+                + n_d * abs(d)
+                + n_dv * abs(dv)
+                + n_e * abs(e)
+                + n_ev * abs(ev)
+                + n_fa * abs(fa)
             ):
                 owner.stage_steps += 1
                 new = stages((zs, vs, zu, vu), h, zr, vr, fa)
             else:
                 new = (
-                    p00 * zs + p01 * vs + p02 * zu + p03 * vu + g00 * fa + g01 * zr + g02 * vr,
-                    p10 * zs + p11 * vs + p12 * zu + p13 * vu + g10 * fa + g11 * zr + g12 * vr,
-                    p20 * zs + p21 * vs + p22 * zu + p23 * vu + g20 * fa + g21 * zr + g22 * vr,
-                    p30 * zs + p31 * vs + p32 * zu + p33 * vu + g30 * fa + g31 * zr + g32 * vr,
+                    zs + (a0 * vu + a1 * d + a2 * dv + a3 * e + a4 * ev + a5 * fa),
+                    vs + (b1 * d + b2 * dv + b3 * e + b4 * ev + b5 * fa),
+                    zu + (c0 * vu + c1 * d + c2 * dv + c3 * e + c4 * ev + c5 * fa),
+                    vu + (e1 * d + e2 * dv + e3 * e + e4 * ev + e5 * fa),
                 )
-            a, b, c, d = new
-            if not isfinite(a + b + c + d):
+            a, b, c, g = new
+            if not isfinite(a + b + c + g):
                 check_result(new)
             return new
 

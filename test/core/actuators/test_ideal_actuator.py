@@ -146,3 +146,17 @@ def test_advance_gives_the_floats_of_min_max_and_exp_every_step(rate: float) -> 
         assert act.advance(dt, demand) == (f, target)
         assert act.force_n == f
     assert abs(f) <= 3000.0
+
+
+def test_an_idle_actuator_stays_at_plus_zero_on_a_zero_demand() -> None:
+    """What the offline loop's fast path relies on to skip a passive run's actuator."""
+    rng = np.random.default_rng(2)
+    for tau in (0.0, 0.005):
+        act = IdealActuator(ActuatorParams(time_constant_s=tau))
+        assert act.idle
+        for _ in range(200):
+            force, demand = act.advance(float(rng.uniform(1e-5, 0.1)), 0.0)
+            assert (force, demand) == (0.0, 0.0) and math.copysign(1.0, force) > 0.0
+            assert act.idle
+    act.advance(0.001, 10.0)
+    assert not act.idle

@@ -96,7 +96,7 @@ def max_relative_difference(a: np.ndarray, b: np.ndarray) -> float:
 def test_phi_and_gamma_are_rk4_of_the_linear_model(ct: float) -> None:
     """Phi = I + hA + (hA)^2/2 + (hA)^3/6 + (hA)^4/24; Gamma's columns: RK4 of a unit input."""
     p = QuarterCarParams(tire_damping_n_s_per_m=ct, tire_lift_off=False)
-    phi, gamma, _ = affine_rk4_matrices(p, DT)
+    phi, gamma = affine_rk4_matrices(p, DT)
     a, _ = linear_state_space(p)
     ha = DT * a
     poly = np.eye(4) + ha + ha @ ha / 2 + ha @ ha @ ha / 6 + ha @ ha @ ha @ ha / 24
@@ -193,10 +193,16 @@ def test_only_the_prepared_step_of_a_linear_plant_is_affine() -> None:
         h = DT * (1.05 + 0.01 * math.sin(k))
         inputs = (0.01 * math.sin(0.1 * k), 0.1 * math.cos(0.1 * k), 50.0 * k)
         assert prepared.step(h, *inputs) == plain.step(h, *inputs)
-    prepared.step(DT, 0.0, 0.0, 0.0)
-    plain.step(DT, 0.0, 0.0, 0.0)
-    assert prepared.state != plain.state  # round-off apart: the prepared step is the map
-    assert prepared.state.sprung_position_m == pytest.approx(plain.state.sprung_position_m)
+    affine = prepared.affine
+    assert affine is not None
+    calls = []
+    advance = affine.advance
+    affine.advance = lambda *args: calls.append(args) or advance(*args)  # type: ignore[method-assign]
+    new = prepared.step(DT, 0.001, 0.01, 10.0)
+    assert len(calls) == 1  # the prepared length went through the map
+    expected = plain.step(DT, 0.001, 0.01, 10.0)
+    for field in ('sprung_position_m', 'sprung_velocity_m_s'):
+        assert getattr(new, field) == pytest.approx(getattr(expected, field), rel=1e-13)
 
 
 def test_prepared_plant_refuses_non_finite_inputs_and_overflow_as_before() -> None:
