@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from suspension_ros.core.closed_loop import simulate
+from suspension_ros.core.plant.quarter_car import QuarterCar
 from suspension_ros.core.run_record import RunRecord
 from suspension_ros.core.scenario import load_scenario
 
@@ -50,6 +51,22 @@ def held_road(rec: RunRecord) -> np.ndarray:
     z = np.zeros(len(rec))
     z[1:] = rec.road_height_m[:-1] + rec.road_rate_m_s[:-1] * DT
     return z
+
+
+def first_stage_step(rec: RunRecord) -> int:
+    """The first step a prepared plant fed the record's inputs takes stage by stage."""
+    plant = QuarterCar(load_scenario(overrides=BIG_BUMP).plant, time_step_s=DT)
+    assert plant.affine is not None
+    for k in range(len(rec)):
+        plant.step(
+            DT,
+            float(rec.road_height_m[k]),
+            float(rec.road_rate_m_s[k]),
+            float(rec.actuator_force_n[k]),
+        )
+        if plant.affine.stage_steps:
+            return k
+    raise AssertionError('no step left the affine map')
 
 
 def longest_run(mask: np.ndarray) -> int:
@@ -107,11 +124,21 @@ def test_without_lift_off_the_linear_tire_pulls_the_wheel_down() -> None:
     assert linear.tire_force_n.min() < -W  # measured ~ -5.9 W: the tire 'pulls' with several g
     first_zero = int(np.flatnonzero(with_lift.tire_force_n == 0.0)[0])
     # Identical until the first moment the force would turn negative: only that case differs.
+    # Bit for bit up to the first step the lift-off plant hands to the stage-by-stage RK4 (its
+    # tire near lift-off; core/plant/affine_rk4.py), which comes before that moment, and equal to
+    # round-off from there to it.
+    first_staged = first_stage_step(with_lift)
+    assert first_staged < first_zero
+    np.testing.assert_array_equal(
+        linear.sprung_position_m[: first_staged + 1],
+        with_lift.sprung_position_m[: first_staged + 1],
+    )
     upto = first_zero + 1  # the state at the first zero-force sample was reached in contact
-    np.testing.assert_array_equal(
-        linear.sprung_position_m[:upto], with_lift.sprung_position_m[:upto]
-    )
-    np.testing.assert_array_equal(
-        linear.tire_force_n[:first_zero], with_lift.tire_force_n[:first_zero]
-    )
+    for name, rows in (
+        ('sprung_position_m', upto),
+        ('unsprung_position_m', upto),
+        ('tire_force_n', first_zero),
+    ):
+        a, b = getattr(linear, name)[:rows], getattr(with_lift, name)[:rows]
+        np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-12 * np.abs(b).max(), err_msg=name)
     assert not np.allclose(linear.unsprung_position_m, with_lift.unsprung_position_m, atol=1e-3)
