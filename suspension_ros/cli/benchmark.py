@@ -73,6 +73,7 @@ from suspension_ros.benchmarking.analysis import (
     read_monitor_streams,
     recorder_vs_monitor,
 )
+from suspension_ros.benchmarking.offline_loop import main_offline
 from suspension_ros.benchmarking.processes import ChildResult, MachineSamples, run_children
 from suspension_ros.benchmarking.reference import NODE_NAMES as REFERENCE_NODES
 from suspension_ros.benchmarking.reference import PLANT_NODE as REFERENCE_PLANT
@@ -662,6 +663,13 @@ def build_parser() -> argparse.ArgumentParser:
         "the package's config/). A vehicle file given as --scenario selects this too",
     )
     p.add_argument(
+        '--offline',
+        action='store_true',
+        help='instead: the offline loop (simulate) beside solve_ivp and a bare RK4 loop, in this '
+        'process (suspension_ros/benchmarking/offline_loop.py); --scenario, --duration, --json, '
+        '--markdown apply',
+    )
+    p.add_argument(
         '--time-step',
         type=float,
         default=0.001,
@@ -826,6 +834,15 @@ def main(argv: list[str] | None = None) -> int:
     if args.duration <= 0:
         print('suspension-benchmark: --duration must be > 0', file=sys.stderr)
         return EXIT_USAGE
+    if args.offline:
+        info = machine_info()
+        header = (
+            f'suspension-benchmark {" ".join(argv if argv is not None else sys.argv[1:])}  '
+            f'({info["date"]}; {info["nproc"]} x {info["cpu_model"]}; Python {info["python"]}, '
+            f'numpy {_version("numpy")}, scipy {_version("scipy")})'
+        )
+        scenario = args.scenario or config_path(DEFAULT_SCENARIO)
+        return main_offline(scenario, args.duration, header, args.json, args.markdown)
     try:
         args.scenario, args.vehicle_scenario = scenarios(args.scenario, args.vehicle)
     except (SuspensionError, FileNotFoundError, ValueError) as exc:
