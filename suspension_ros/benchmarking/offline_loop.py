@@ -335,7 +335,8 @@ def relative_error(x: np.ndarray, reference: np.ndarray) -> float:
     return float(np.max(np.abs(x - reference).max(axis=0) / peak))
 
 
-def _best(fn: Callable[[], Any], times: list[float]) -> Any:
+def _timed(fn: Callable[[], Any], times: list[float]) -> Any:
+    """Call ``fn``, append its wall time (s) to ``times``; its result."""
     t0 = time.perf_counter()
     result = fn()
     times.append(time.perf_counter() - t0)
@@ -353,28 +354,29 @@ def _states(record: Any) -> np.ndarray:
     )
 
 
-def _matched_tolerance(
+def _matched_tolerances(
     problem: LoopProblem, reference: np.ndarray, ours: float, methods: Sequence[str]
-) -> tuple[str, float, float, float]:
-    """(method, rtol, error, a timing): the fastest merged solve_ivp not more accurate than us."""
+) -> list[tuple[str, float, float]]:
+    """Per method, (method, rtol, error) of the tightest merged solve_ivp no more accurate than us.
+
+    From the loosest rtol of :data:`RTOLS` on, the last one whose error is not below ours (the
+    loosest if even that one is more accurate, the tightest if none is).
+    """
     peak = np.abs(reference).max(axis=0)
     peak[peak == 0.0] = 1.0
-    best: tuple[str, float, float, float] | None = None
+    found = []
     for method in methods:
-        chosen = None
+        chosen: tuple[str, float, float] | None = None
         for rtol in RTOLS:
-            t0 = time.perf_counter()
-            states = solve_ivp_loop(problem, method, rtol, rtol * peak, merge=True)
-            seconds = time.perf_counter() - t0
-            error = relative_error(states, reference)
+            error = relative_error(
+                solve_ivp_loop(problem, method, rtol, rtol * peak, merge=True), reference
+            )
             if error < ours and chosen is not None:
-                break  # tighter from here: the previous one was the closest no smaller than ours
-            chosen = (method, rtol, error, seconds)
+                break
+            chosen = (method, rtol, error)
         assert chosen is not None
-        if best is None or chosen[3] < best[3]:
-            best = chosen
-    assert best is not None
-    return best
+        found.append(chosen)
+    return found
 
 
 def run_offline(
@@ -402,30 +404,28 @@ def run_offline(
     peak = np.abs(reference).max(axis=0)
     peak[peak == 0.0] = 1.0
     methods = METHODS if methods is None else methods
-    merged = (
-        _matched_tolerance(problem, reference, ours_error, methods) if problem.passive else None
+    matched = (
+        _matched_tolerances(problem, reference, ours_error, methods) if problem.passive else []
     )
 
     textbook_states = np.array(textbook_rk4(problem.plant, problem.dt_s, held)).T
-    timings: dict[str, list[float]] = {
-        k: [] for k in ('fast', 'general', 'floor', 'textbook', 'merged')
-    }
+    timings: dict[str, list[float]] = {k: [] for k in ('fast', 'general', 'floor', 'textbook')}
+    merged_times: list[list[float]] = [[] for _ in matched]
     scenario = problem.scenario
     for _ in range(repeats):
-        _best(lambda: simulate(scenario, duration_s), timings['fast'])
-        _best(lambda: simulate(scenario, duration_s, fast=False), timings['general'])
-        _best(lambda: bare_rk4(problem.plant, problem.dt_s, held), timings['floor'])
-        _best(lambda: textbook_rk4(problem.plant, problem.dt_s, held), timings['textbook'])
-        if merged is not None:
-            method, rtol = merged[0], merged[1]
-            _best(
+        _timed(lambda: simulate(scenario, duration_s), timings['fast'])
+        _timed(lambda: simulate(scenario, duration_s, fast=False), timings['general'])
+        _timed(lambda: bare_rk4(problem.plant, problem.dt_s, held), timings['floor'])
+        _timed(lambda: textbook_rk4(problem.plant, problem.dt_s, held), timings['textbook'])
+        for (method, rtol, _), times in zip(matched, merged_times):
+            _timed(
                 lambda: solve_ivp_loop(problem, method, rtol, rtol * peak, merge=True),
-                timings['merged'],
+                times,
             )
     per_step: list[float] = []
     per_step_states = np.empty(0)
     for _ in range(slow_repeats):
-        per_step_states = _best(
+        per_step_states = _timed(
             lambda: solve_ivp_loop(problem, 'RK45', RTOLS[0], RTOLS[0] * peak, merge=False),
             per_step,
         )
@@ -453,13 +453,22 @@ def run_offline(
             f'RK45, rtol {RTOLS[0]:.0e} (the loosest tried)',
         ),
     ]
-    if merged is not None:
+    if matched:
+        # The fastest of the methods at its matched tolerance; the others in the note.
+        fastest = min(range(len(matched)), key=lambda i: min(merged_times[i]))
+        method, rtol, error = matched[fastest]
+        others = ', '.join(
+            f'{m} {min(t):.3f} s at rtol {r:.1e}'
+            for (m, r, _), t in zip(matched, merged_times)
+            if m != method
+        )
         rows.append(
             (
                 'solve_ivp, restarted where the inputs change',
-                timings['merged'],
-                merged[2],
-                f'{merged[0]}, rtol {merged[1]:.1e} (passive: inputs known in advance)',
+                merged_times[fastest],
+                error,
+                f'{method}, rtol {rtol:.1e}, the fastest matched (passive: inputs known in '
+                f'advance){"; " + others if others else ""}',
             )
         )
     fast_s = min(timings['fast'])

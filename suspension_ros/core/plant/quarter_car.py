@@ -21,6 +21,9 @@ and road rate stay consistent inside the step. RK4 because the loop is fixed-ste
 and the offline run must take identical steps), explicit (each step costs four cheap derivative
 evaluations, well inside a 1 ms budget in Python), fourth-order accurate, and stable up to
 ``omega * dt ~ 2.8``; the wheel-hop mode of a car (~10 Hz) at dt = 1 ms has ``omega * dt ~ 0.06``.
+For the linear plant at the loop's step (``time_step_s``), RK4 is one affine map of the state and
+the held inputs, computed once (:mod:`~suspension_ros.core.plant.affine_rk4`); steps where the
+tire may lift off take the four stages.
 
 Nonlinear elements (:mod:`suspension_ros.core.elements`, selected by parameters): the linear
 spring and damper terms generalise to::
