@@ -44,6 +44,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from decimal import Decimal, localcontext
 from math import inf, isfinite, nextafter
+from typing import Any
 
 from suspension_ros.core.errors import NonFiniteInput, NonFiniteResult
 from suspension_ros.core.plant.params import QuarterCarParams
@@ -246,6 +247,17 @@ class AffineRk4Step:
         self._margin = LIFT_OFF_MARGIN * self._w
         #: Steps taken stage by stage because the lift-off test failed (for tests and analysis).
         self.stage_steps = 0
+        self.advance = self._build_advance()
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The closure is rebuilt from the coefficients: a copy or an unpickled plant steps with
+        # its own stage fallback and counter, not the original's.
+        state = dict(self.__dict__)
+        del state['advance']
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
         self.advance = self._build_advance()
 
     def _build_advance(self) -> Callable[..., State]:

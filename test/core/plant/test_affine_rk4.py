@@ -9,7 +9,9 @@ the steps where the tire lifts off (which it hands to the stage-by-stage RK4).
 
 from __future__ import annotations
 
+import copy
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -223,3 +225,22 @@ def test_prepared_plant_refuses_non_finite_inputs_and_overflow_as_before() -> No
         plant.step(DT, 1e308, 1e308, 0.0)
     assert result.value.input_name == 'unsprung_velocity_m_s'  # k_t / m_u z_r: the first to go
     assert plant.state == before
+
+
+def test_a_copied_or_pickled_plant_steps_on_its_own() -> None:
+    """The step is a closure; copies rebuild it over their own stage fallback and counter."""
+
+    def warmed() -> QuarterCar:
+        plant = QuarterCar(QuarterCarParams(), time_step_s=DT)
+        plant.step(DT, 0.01, 0.2, 100.0)
+        return plant
+
+    plant = warmed()
+    for twin in (copy.deepcopy(plant), pickle.loads(pickle.dumps(plant))):
+        assert twin.affine is not None and twin.affine is not plant.affine
+        same = warmed()
+        # One step in contact (the map), one with the road 0.5 m below the wheel (the stages).
+        for args in ((DT, 0.012, 0.1, 50.0), (DT, -0.5, 0.0, 0.0)):
+            assert twin.step(*args) == same.step(*args)
+        assert twin.affine.stage_steps == 1
+    assert plant.affine is not None and plant.affine.stage_steps == 0
