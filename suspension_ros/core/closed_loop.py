@@ -119,6 +119,9 @@ def simulate(scenario: Scenario, duration_s: float | None = None) -> RunRecord:
         )
     n = int(round(duration / loop.dt_s))
     rec = RunRecord.empty(n)
+    # The actuator's own channels (RunRecord.actuator_channels), as a graph's bag has them; every
+    # model reports the same names at every step.
+    named = rec.actuator_channels
     isfinite = math.isfinite
     for k in range(n):
         try:
@@ -158,6 +161,10 @@ def simulate(scenario: Scenario, duration_s: float | None = None) -> RunRecord:
                 _raise_diverged(
                     scenario, k, loop.dt_ns, bad, f'the plant state integrated over step {k - 1}'
                 )
+        for name, value in r.actuator.channels:
+            if name not in named:
+                named[name] = np.zeros(n)
+            named[name][k] = value
         rec.time_s[k] = r.stamp_ns / NS_PER_S
         rec.road_height_m[k] = r.road.height_m
         rec.road_rate_m_s[k] = r.road.rate_m_s

@@ -54,8 +54,9 @@ class RunRecord:
     #: Free text describing where the record came from (scenario file, bag path).
     label: str = ''
     extra: dict[str, str] = field(default_factory=dict)
-    #: The actuator's own channels by name (``mass_flow_kg_s``,
-    #: ``spool_position`` ...), shape (N,).
+    #: The actuator's own channels by name (``mass_flow_kg_s``, ``valve_opening``,
+    #: ``spool_position`` ...), shape (N,): what ``ActuatorOutput.channels`` reported at each step
+    #: (:func:`~suspension_ros.core.closed_loop.simulate`, a bag's ``actuator/state``).
     actuator_channels: dict[str, np.ndarray] = field(default_factory=dict)
 
     def __len__(self) -> int:

@@ -13,6 +13,13 @@ Energies, J, on the loop's one-step hold (the force F_k acts over [t_k, t_k + dt
 Consumption: a pneumatic actuator reports a mass flow (kg/s, into the chamber positive) and a
 hydraulic one a volume flow (m^3/s); the supply delivers only the inflow, so the air (kg) or oil
 (m^3) consumed is ``sum max(q_k, 0) dt`` and the exhausted amount ``sum max(-q_k, 0) dt``.
+
+Valve activity: a pneumatic actuator reports the valve opening acting on the chamber at each step
+(``valve_opening``, after the solenoid delay; u > 0 to the supply, u < 0 to the exhaust, 0 shut).
+An *opening* is a step at which the valve is open (u != 0) after a step at which it was shut (the
+valve is taken as shut before the record's first step); the open fraction is the share of steps
+with u != 0. Each opening is a switching cycle of a solenoid (seed 002's on/off pairs) and lets
+air in or out: with the air consumed, what a law costs the valves.
 """
 
 from __future__ import annotations
@@ -28,10 +35,12 @@ __all__ = [
     'ActuatorAccumulator',
     'ActuatorEnergy',
     'Consumption',
+    'ValveActivity',
     'actuator_energy',
     'actuator_power_w',
     'consumption',
     'force_statistics',
+    'valve_activity',
 ]
 
 
@@ -89,6 +98,22 @@ def consumption(flow: np.ndarray, dt_s: float) -> Consumption:
     return Consumption(
         float(np.sum(np.maximum(q, 0.0)) * dt_s), float(np.sum(np.maximum(-q, 0.0)) * dt_s)
     )
+
+
+@dataclass(frozen=True)
+class ValveActivity:
+    """How often the valve opened (shut -> open, a count), the share of steps it was open (-)."""
+
+    openings: int
+    open_fraction: float
+
+
+def valve_activity(opening: np.ndarray) -> ValveActivity:
+    """Openings and open fraction of a valve opening u (N,), - (0 shut; module docstring)."""
+    u = signal_1d(opening, 'valve opening')
+    is_open = u != 0.0
+    was_open = np.concatenate(([False], is_open[:-1]))
+    return ValveActivity(int(np.count_nonzero(is_open & ~was_open)), float(np.mean(is_open)))
 
 
 class ActuatorAccumulator:

@@ -244,6 +244,23 @@ _ENTRIES: list[Metric] = [
     Metric('air_consumed_kg', 'kg', LOWER, 'air consumed', ACTUATOR, 'taken from the supply'),
     Metric('oil_consumed_m3', 'm^3', LOWER, 'oil consumed', ACTUATOR, 'taken from the supply'),
     Metric(
+        'valve_opening_count',
+        '-',
+        LOWER,
+        'valve openings',
+        ACTUATOR,
+        'each opening (shut to open, after the solenoid delay) is a switching cycle of the '
+        'solenoids and a puff of air: wear and noise, a cost like the air consumed',
+    ),
+    Metric(
+        'valve_open_fraction',
+        '-',
+        LOWER,
+        'valve open fraction',
+        ACTUATOR,
+        'the share of the run the valve lets air in or out: a cost, as the openings',
+    ),
+    Metric(
         'body_acceleration_rms_primary_m_s2',
         'm/s^2',
         LOWER,

@@ -16,9 +16,11 @@ import numpy as np
 from suspension_ros.core.run_record import RunRecord
 from suspension_ros.metrics.actuator_metrics import (
     ActuatorEnergy,
+    ValveActivity,
     actuator_energy,
     consumption,
     force_statistics,
+    valve_activity,
 )
 from suspension_ros.metrics.basic import peak, rms
 from suspension_ros.metrics.finite import check_finite
@@ -139,6 +141,19 @@ def consumption_flow(channels: Mapping[str, np.ndarray]) -> tuple[str, np.ndarra
         if flow is not None and np.all(np.isfinite(flow)):
             return key, flow
     return None
+
+
+#: The actuator channel of a valve opening (-, 0 shut): a pneumatic actuator's, after the
+#: solenoid delay. Where a record has it, full_metrics gives the valve activity entries.
+VALVE_CHANNEL = 'valve_opening'
+
+
+def valve_entries(activity: ValveActivity) -> dict[str, float | int]:
+    """Valve openings (a count) and the share of the run the valve is open (-)."""
+    return {
+        'valve_opening_count': activity.openings,
+        'valve_open_fraction': activity.open_fraction,
+    }
 
 
 def body_motion_entries(
@@ -360,7 +375,8 @@ def full_metrics(
       signal has too few peaks.
     - Actuator (:mod:`~suspension_ros.metrics.actuator_metrics`): RMS and peak force, power on
       the deflection rate, energies; ``air_consumed_kg`` / ``oil_consumed_m3`` only when the
-      record's actuator channels hold a finite flow (:func:`consumption_flow`).
+      record's actuator channels hold a finite flow (:func:`consumption_flow`); the valve
+      openings and open fraction only when they hold a finite :data:`VALVE_CHANNEL`.
     - Spectra (:mod:`~suspension_ros.metrics.spectra`): body acceleration RMS in the primary
       (0.5-5 Hz) and secondary (5-25 Hz) ride bands from its Welch PSD; the peak of the H1
       transmissibility road height -> body displacement with its frequency and coherence. NaN
@@ -431,6 +447,9 @@ def full_metrics(
     if (flow := consumption_flow(record.actuator_channels)) is not None:
         key, q = flow
         out[key] = consumption(q, dt).consumed
+    valve = record.actuator_channels.get(VALVE_CHANNEL)
+    if valve is not None and np.all(np.isfinite(valve)):
+        out.update(valve_entries(valve_activity(valve)))
 
     f_hz, psd = welch_psd(record.body_acceleration_m_s2, fs)
     road_moved = bool(np.any(record.road_height_m != record.road_height_m[0]))

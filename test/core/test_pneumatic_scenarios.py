@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from suspension_ros.core.closed_loop import simulate
+from suspension_ros.core.closed_loop import ClosedLoop, simulate
 from suspension_ros.core.controllers.base import ControllerInput
 from suspension_ros.core.controllers.pneumatic_laws import (
     MassFlowSinusoidalController,
@@ -85,6 +85,21 @@ def test_seed002_corner_runs_offline() -> None:
     # the static load stays carried: the body returns close to its static height after the hump
     assert abs(r.sprung_position_m[-1]) < 0.03
     assert np.min(r.tire_force_n) >= 0.0
+
+
+def test_simulate_records_the_actuator_channels_of_each_step() -> None:
+    """The record's actuator_channels are what the model reported at each step, by name."""
+    s = load_scenario(SEED002, overrides=['duration_s:=1.2'], node_params=NODE_PARAMS)
+    record = simulate(s)
+    loop = ClosedLoop(s)
+    steps = [dict(loop.step().actuator.channels) for _ in range(len(record))]
+    assert set(record.actuator_channels) == set(steps[0]) >= {'mass_flow_kg_s', 'valve_opening'}
+    for name, values in record.actuator_channels.items():
+        np.testing.assert_array_equal(values, [step[name] for step in steps], err_msg=name)
+    assert np.any(record.actuator_channels['valve_opening'] != 0.0)  # the hump opened the valves
+    # An actuator without channels of its own (the ideal one) leaves the record's empty.
+    ideal = simulate(load_scenario('config/quarter_car_bump.yaml', ['duration_s:=0.1']))
+    assert ideal.actuator_channels == {}
 
 
 def dwell_transmissibility(frequency_hz: float, controller: str) -> float:

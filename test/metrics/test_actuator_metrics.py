@@ -17,6 +17,7 @@ from suspension_ros.metrics.actuator_metrics import (
     actuator_power_w,
     consumption,
     force_statistics,
+    valve_activity,
 )
 
 DT = 1e-3
@@ -70,6 +71,21 @@ def test_consumption() -> None:
     assert c.consumed == pytest.approx(q0 * T / math.pi, rel=1e-4)  # max(.,0) kinks: O(dt^2)
     assert c.exhausted == pytest.approx(q0 * T / math.pi, rel=1e-4)  # max(.,0) kinks: O(dt^2)
     assert consumption(np.full(N, 1e-4), DT).consumed == pytest.approx(1e-4 * T, rel=1e-12)
+
+
+def test_valve_activity_counts_each_opening_from_shut() -> None:
+    """Pulses of known number and length: openings and open fraction by hand."""
+    # Shut, a 3-step pulse to the supply, shut, then the outlet 2 steps straight into the inlet
+    # 1 step (open all along: one opening), shut; 12 steps.
+    u = np.array([0, 0.5, 1.0, 0.5, 0, 0, -0.5, -1.0, 0.5, 0, 0, 0])
+    a = valve_activity(u)
+    assert a.openings == 2
+    assert a.open_fraction == pytest.approx(6 / 12)
+    # Open at the first step: the valve counts as shut before the record, so that is an opening.
+    assert valve_activity(np.array([1.0, 1.0, 0.0, 0.3])).openings == 2
+    assert valve_activity(np.zeros(5)) == type(a)(0, 0.0)
+    with pytest.raises(ValueError, match='valve opening'):
+        valve_activity(np.zeros((2, 2)))
 
 
 def test_errors() -> None:

@@ -10,7 +10,7 @@ import pytest
 from suspension_ros.core.closed_loop import simulate
 from suspension_ros.core.scenario import load_scenario
 from suspension_ros.metrics import full_metrics, ride_metrics
-from suspension_ros.metrics.actuator_metrics import ActuatorEnergy
+from suspension_ros.metrics.actuator_metrics import ActuatorEnergy, ValveActivity
 from suspension_ros.metrics.iso2631 import comfort_metrics
 from suspension_ros.metrics.registry import (
     ACTUATOR,
@@ -29,6 +29,7 @@ from suspension_ros.metrics.registry import (
 )
 from suspension_ros.metrics.ride import (
     FLOW_METRICS,
+    VALVE_CHANNEL,
     actuator_entries,
     body_motion_entries,
     comfort_entries,
@@ -36,6 +37,7 @@ from suspension_ros.metrics.ride import (
     spectral_entries,
     transient_entries,
     travel_entries,
+    valve_entries,
 )
 from suspension_ros.metrics.road_holding import LiftOff, TravelMetrics
 
@@ -51,6 +53,8 @@ def runs() -> list[dict[str, object]]:
     for channel, _ in FLOW_METRICS:
         record.actuator_channels = {channel: np.full(len(record), 1e-3)}
         out.append(full_metrics(record))
+    record.actuator_channels = {VALVE_CHANNEL: np.zeros(len(record))}
+    out.append(full_metrics(record))
     return out
 
 
@@ -84,6 +88,7 @@ def test_each_group_is_the_keys_of_its_entry_builder() -> None:
         ACTUATOR: {
             **actuator_entries((1.0, 2.0), ActuatorEnergy(1.0, -1.0, 0.0, 0.0, 1.0)),
             **{key: 0.0 for _, key in FLOW_METRICS},
+            **valve_entries(ValveActivity(0, 0.0)),
         },
         SPECTRA: spectral_entries(f, np.ones_like(f), None, segments=4),
     }
