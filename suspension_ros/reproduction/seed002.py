@@ -3,8 +3,12 @@
 RMS body acceleration (eq. 4.1), RMS dynamic tire force and MPTP suspension travel (eq. 4.5) of
 the passive and the pressure-controlled air spring, and the improvement (eq. 4.7), beside the
 thesis's simulation and experiment columns. Runs: ``config/seed002_air_suspension.yaml`` as is
-(pressure control, on/off valves, 50 ms solenoid delay), with the valves shut (passive), and with
-the proportional valve instead of the on/off pairs.
+(pressure control, on/off valves, 50 ms solenoid delay), with the valves shut (passive), with
+the proportional valve instead of the on/off pairs, and both valves with the gains that
+``suspension-tune`` found (the overlays ``config/seed002_tuned_on_off.yaml`` and
+``config/seed002_tuned_proportional.yaml``, read after the scenario; docs/tuning.md). Beside the
+thesis's numbers, what each run costs the valves: air taken from the supply, valve openings,
+the share of the run a valve is open.
 """
 
 from __future__ import annotations
@@ -12,12 +16,25 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from suspension_ros.core.run_record import RunRecord
+from suspension_ros.core.scenario import load_scenario
+from suspension_ros.launching.share import config_path
 from suspension_ros.metrics.comparison import improvements
-from suspension_ros.metrics.ride import ride_metrics
+from suspension_ros.metrics.ride import full_metrics, ride_metrics
+from suspension_ros.node_params import NODE_PARAMS
 from suspension_ros.reproduction.results import Comparison, SeedResult, Table
 from suspension_ros.reproduction.runner import Runner
 
-__all__ = ['PAPER', 'RideNumbers', 'ride_numbers', 'run']
+__all__ = [
+    'OVERLAYS',
+    'PAPER',
+    'RUNS',
+    'OtherNumbers',
+    'RideNumbers',
+    'law_text',
+    'other_numbers',
+    'ride_numbers',
+    'run',
+]
 
 SCENARIO = 'seed002_air_suspension.yaml'
 TITLE = 'Thesis: Improving Control Mechanism of an Active Air-Suspension System'
@@ -27,12 +44,24 @@ RUNS = {
     'passive': ('controller:type:=passive', 'actuator:pneumatic_command_mode:=valve_opening'),
     'active': (),
     'active_proportional': ('actuator:pneumatic_valve_type:=proportional',),
+    'tuned': (),
+    'tuned_proportional': (),
+}
+#: The tuned runs' overlays (config/, read after the scenario), written by suspension-tune; the
+#: proportional one also sets pneumatic_valve_type (the --set of its tuning).
+OVERLAYS = {
+    'tuned': 'seed002_tuned_on_off.yaml',
+    'tuned_proportional': 'seed002_tuned_proportional.yaml',
 }
 RUN_NAMES = {
     'passive': 'passive (valves shut)',
     'active': 'pressure control, on/off valves, 50 ms (the file)',
     'active_proportional': 'pressure control, proportional valve, 50 ms',
+    'tuned': 'pressure control, on/off valves, 50 ms, tuned',
+    'tuned_proportional': 'pressure control, proportional valve, 50 ms, tuned',
 }
+#: The active runs, each with a row per number beside the thesis's active column.
+ACTIVE = ('active', 'active_proportional', 'tuned', 'tuned_proportional')
 
 #: Tables 4.6-4.8: metric -> column -> (passive, active, improvement %).
 PAPER: dict[str, dict[str, tuple[float, float, float]]] = {
@@ -71,14 +100,74 @@ def ride_numbers(record: RunRecord) -> RideNumbers:
     return RideNumbers(**{field: metrics[key] for field, key in REGISTRY_KEYS.items()})
 
 
+#: The metric registry key of each of the other numbers (full_metrics; the valve costs from the
+#: actuator's channels).
+OTHER_KEYS = {
+    'wk_rms_m_s2': 'wk_rms_m_s2',
+    'air_consumed_kg': 'air_consumed_kg',
+    'valve_openings': 'valve_opening_count',
+    'valve_open_fraction': 'valve_open_fraction',
+}
+
+
+@dataclass(frozen=True)
+class OtherNumbers:
+    """What the thesis does not give for a run (SI units; NaN where the record lacks it).
+
+    The ISO 2631-1 Wk-weighted a_w (m/s^2), and what the run costs the valves: air taken from
+    the supply (kg), valve openings (-), the share of the run a valve is open (-).
+    """
+
+    wk_rms_m_s2: float
+    air_consumed_kg: float
+    valve_openings: float
+    valve_open_fraction: float
+
+
+def other_numbers(record: RunRecord) -> OtherNumbers:
+    """a_w and the valve costs of one run over the whole run (:class:`OtherNumbers`)."""
+    metrics = full_metrics(record)
+    return OtherNumbers(
+        **{field: float(metrics.get(key, float('nan'))) for field, key in OTHER_KEYS.items()}
+    )
+
+
 def run(runner: Runner, duration_s: float | None = None) -> SeedResult:
-    """The seed 002 reproduction: three runs, their Table 4.6-4.8 numbers beside the thesis's."""
+    """The seed 002 reproduction: five runs, their Table 4.6-4.8 numbers beside the thesis's."""
     extra = [] if duration_s is None else [f'duration_s:={float(duration_s)!r}']
-    numbers = {
-        key: ride_numbers(runner.record(SCENARIO, list(ov) + extra, f'seed002 {key}'))
-        for key, ov in RUNS.items()
-    }
-    return _result(numbers)
+    numbers: dict[str, RideNumbers] = {}
+    others: dict[str, OtherNumbers] = {}
+    for key, ov in RUNS.items():
+        record = runner.record(SCENARIO, list(ov) + extra, f'seed002 {key}', OVERLAYS.get(key))
+        numbers[key] = ride_numbers(record)
+        others[key] = other_numbers(record)
+    return _result(numbers, others, {key: law_text(key) for key in ACTIVE})
+
+
+#: The law's parameters shown in the notes: (node, name, symbol, unit).
+LAW_PARAMETERS = (
+    ('controller', 'pressure_control_skyhook_n_s_per_m', 'c_sky', 'N*s/m'),
+    ('controller', 'pressure_control_stiffness_n_per_m', 'k_keep', 'N/m'),
+    ('controller', 'pressure_control_damping_n_s_per_m', 'c_cancel', 'N*s/m'),
+)
+
+
+def law_text(key: str) -> str:
+    """The pressure law and valve parameters of run ``key``, as read from its files."""
+    files = [config_path(SCENARIO)] + ([config_path(OVERLAYS[key])] if key in OVERLAYS else [])
+    values = load_scenario(files, overrides=list(RUNS[key]), node_params=NODE_PARAMS).values
+    law = [
+        f'{symbol} {values[node][name]:.4g} {unit}' for node, name, symbol, unit in LAW_PARAMETERS
+    ]
+    a = values['actuator']
+    if a['pneumatic_valve_type'] == 'on_off':
+        law.append(
+            f'on/off rates {a["pneumatic_on_off_low_rate_n_per_s"]:.4g} and '
+            f'{a["pneumatic_on_off_high_rate_n_per_s"]:.4g} N/s'
+        )
+    else:
+        law.append(f'proportional band {a["pneumatic_proportional_band_n"]:.4g} N')
+    return ', '.join(law)
 
 
 COLUMN_NOTE = {
@@ -108,7 +197,9 @@ METRIC_NOTE = {
 }
 
 
-def _result(n: dict[str, RideNumbers]) -> SeedResult:
+def _result(
+    n: dict[str, RideNumbers], other: dict[str, OtherNumbers], laws: dict[str, str]
+) -> SeedResult:
     comparisons: list[Comparison] = []
     for metric, (name, unit, table) in METRICS.items():
         passive = getattr(n['passive'], metric)
@@ -124,7 +215,7 @@ def _result(n: dict[str, RideNumbers]) -> SeedResult:
                     COLUMN_NOTE[column] + METRIC_NOTE[metric],
                 )
             )
-            for key in ('active', 'active_proportional'):
+            for key in ACTIVE:
                 value = getattr(n[key], metric)
                 comparisons.append(
                     Comparison(
@@ -136,24 +227,42 @@ def _result(n: dict[str, RideNumbers]) -> SeedResult:
                         COLUMN_NOTE[column] + METRIC_NOTE[metric],
                     )
                 )
-                rk = REGISTRY_KEYS[metric]
-                imp = improvements({rk: value}, {rk: passive})[rk]
                 comparisons.append(
                     Comparison(
                         f'{name}: improvement, {RUN_NAMES[key]} ({column})',
                         '%',
                         f'{table}, {column}; eq. 4.7',
                         p_imp,
-                        imp,
-                        _improvement_note(key, imp),
+                        _improvement(n, key, metric),
+                        _improvement_note(key, _improvement(n, key, metric)),
                     )
                 )
     rows = tuple(
-        (RUN_NAMES[k], f'{v.body_acceleration:.3f}', f'{v.tire_force:.1f}', f'{v.travel:.4f}')
+        (
+            RUN_NAMES[k],
+            f'{v.body_acceleration:.3f}',
+            f'{v.tire_force:.1f}',
+            f'{v.travel:.4f}',
+            f'{other[k].wk_rms_m_s2:.3f}',
+            f'{other[k].air_consumed_kg * 1e3:.2f}',
+            f'{other[k].valve_openings:.0f}',
+            f'{other[k].valve_open_fraction * 100:.1f}',
+        )
         for k, v in n.items()
     )
     ours = Table(
-        'Our runs (6 s)', ('run', 'RMS a_s (m/s^2)', 'RMS F_t - W (N)', 'MPTP z_s - z_u (m)'), rows
+        'Our runs (6 s)',
+        (
+            'run',
+            'RMS a_s (m/s^2)',
+            'RMS F_t - W (N)',
+            'MPTP z_s - z_u (m)',
+            'a_w, Wk (m/s^2)',
+            'air used (g)',
+            'valve openings',
+            'valve open (% of the run)',
+        ),
+        rows,
     )
     notes = (
         'Improvement is eq. 4.7 with the sign kept: (passive - active) / passive * 100, '
@@ -162,11 +271,58 @@ def _result(n: dict[str, RideNumbers]) -> SeedResult:
         "The air spring comes from the thesis's Firestone datasheet (62 cm^2, 1547 cm^3) with "
         "n = 1.34 chosen to give Table 3.1's 16 kN/m; the thesis never states the area it "
         'simulated (config/seed002_air_suspension.yaml).',
-        "Our pressure law keeps half the air spring rate and adds skyhook damping (the thesis's "
-        'eq. 3.14 holds the body still and leaves it without a restoring force); its gains are '
-        "not tuned to the thesis's results.",
+        "Our pressure law keeps a spring rate and adds skyhook damping (the thesis's eq. 3.14 "
+        "holds the body still and leaves it without a restoring force). The file's gains "
+        f'({laws["active"]}) are not tuned; the tuned runs read the overlays '
+        f'config/{OVERLAYS["tuned"]} ({laws["tuned"]}) and '
+        f'config/{OVERLAYS["tuned_proportional"]} ({laws["tuned_proportional"]}), which '
+        'suspension-tune chose for the lowest RMS body '
+        'acceleration with the RMS tire force and the MPTP travel at most passive\'s '
+        '(docs/tuning.md, "The seeds, tuned").',
+        _reachable(n, other),
+        'Air used is the air taken from the supply (the integral of the inflow); a valve opening '
+        'is a step at which a valve opens after a step with every valve shut (each a switching '
+        'cycle of a solenoid; docs/analysis.md). Passive keeps the valves shut.',
     )
     return SeedResult('002', TITLE, f'config/{SCENARIO}', tuple(comparisons), (ours,), notes)
+
+
+def _improvement(n: dict[str, RideNumbers], key: str, metric: str) -> float:
+    """Eq. 4.7 with the sign kept, %, of run ``key`` over passive in ``metric``."""
+    rk = REGISTRY_KEYS[metric]
+    value, passive = getattr(n[key], metric), getattr(n['passive'], metric)
+    return improvements({rk: value}, {rk: passive})[rk]
+
+
+def _reachable(n: dict[str, RideNumbers], other: dict[str, OtherNumbers]) -> str:
+    """Whether the thesis's improvements are reached by the tuned runs, and at what cost."""
+    parts = []
+    for key, untuned in (('tuned', 'active'), ('tuned_proportional', 'active_proportional')):
+        gains = ', '.join(
+            f'{METRICS[m][0]} {_improvement(n, key, m):+.1f} % '
+            f'(thesis {PAPER[m]["simulation"][2]:+.1f} %)'
+            for m in METRICS
+        )
+        reached = [
+            METRICS[m][0] for m in METRICS if _improvement(n, key, m) >= PAPER[m]['simulation'][2]
+        ]
+        verdict = (
+            'every simulated improvement of the thesis is reached'
+            if len(reached) == len(METRICS)
+            else f'reached: {", ".join(reached)}'
+            if reached
+            else 'none of the simulated improvements of the thesis is reached'
+        )
+        t, u, p = other[key], other[untuned], other['passive']
+        parts.append(
+            f'{RUN_NAMES[key]}: {gains}; {verdict}. It costs {t.air_consumed_kg * 1e3:.2f} g of '
+            f'air over the run ({u.air_consumed_kg * 1e3:.2f} g untuned), '
+            f'{t.valve_openings:.0f} valve openings ({u.valve_openings:.0f} untuned), valves '
+            f'open {t.valve_open_fraction * 100:.1f} % of the run '
+            f'({u.valve_open_fraction * 100:.1f} % untuned); the ISO 2631-1 a_w moves from '
+            f'{p.wk_rms_m_s2:.3f} m/s^2 (passive) to {t.wk_rms_m_s2:.3f} m/s^2'
+        )
+    return 'Tuned, over our hump and noise: ' + '. '.join(parts) + '.'
 
 
 def _improvement_note(key: str, improvement: float) -> str:
@@ -175,10 +331,15 @@ def _improvement_note(key: str, improvement: float) -> str:
             'With the 50 ms solenoid delay and binary (on/off) orders the air mass corrections '
             'arrive late, in part after the motion they answer has reversed.'
         )
-    else:
+    elif key == 'active_proportional':
         text = (
             'A proportional valve meters the flow instead of switching it, which reduces the '
             'overshoot of each order.'
+        )
+    else:
+        text = (
+            f'Gains tuned by suspension-tune (config/{OVERLAYS[key]}): the lowest RMS body '
+            'acceleration with the RMS tire force and the MPTP travel held at or below passive.'
         )
     if improvement < 0.0:
         text += ' Ours is worse than passive here.'

@@ -6,7 +6,10 @@ z axis points down), the damping time and the damping ratio by logarithmic decre
 acceleration the first two peaks a_1, a_2 (Table 2) and their average reduction. Definitions left
 open by the seed are those of ``metrics/transients.py`` (docs/analysis.md): peaks about the final
 value, settling band 5 % of the step, decrement over every peak after the step above 1 % of the
-first.
+first. Besides the seed's PID gains, the PID with the gains ``suspension-tune`` chose for the
+lowest peak body acceleration (the overlay ``config/seed003_tuned_pid.yaml``, read after the
+scenario; docs/tuning.md), and what each run costs: oil from the supply, actuator force and
+power.
 """
 
 from __future__ import annotations
@@ -16,9 +19,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from suspension_ros.core.actuators.hydraulic import HydraulicCylinder
 from suspension_ros.core.run_record import RunRecord
 from suspension_ros.core.scenario import load_scenario
 from suspension_ros.launching.share import config_path
+from suspension_ros.metrics.ride import full_metrics
 from suspension_ros.metrics.transients import (
     Peaks,
     damping_ratio_from_decrement,
@@ -29,7 +34,17 @@ from suspension_ros.metrics.transients import (
 from suspension_ros.reproduction.results import Comparison, SeedResult, Table
 from suspension_ros.reproduction.runner import Runner
 
-__all__ = ['PAPER', 'PAPER_SCALARS', 'StepResponse', 'reduction_percent', 'run', 'step_response']
+__all__ = [
+    'OVERLAYS',
+    'PAPER',
+    'PAPER_SCALARS',
+    'RUNS',
+    'StepResponse',
+    'pid_gains',
+    'reduction_percent',
+    'run',
+    'step_response',
+]
 
 #: Seed 003 section 4: the 17.5 cm step input, m.
 STEP_HEIGHT_M = 0.175
@@ -63,7 +78,29 @@ RUNS = {
         (),
         'passive_fast',
     ),
+    'tuned': (
+        'PID on the spool + hydraulic cylinder, tuned gains',
+        'seed003_hydraulic_truck.yaml',
+        (),
+        'passive',
+    ),
 }
+#: The tuned run's overlay (config/, read after the scenario), written by suspension-tune.
+OVERLAYS = {'tuned': 'seed003_tuned_pid.yaml'}
+#: The active runs, each with rows beside the seed's active numbers.
+ACTIVE = ('cylinder', 'force_pid', 'tuned')
+#: The PID gains shown in the notes: (name, symbol).
+PID_GAINS = (('pid_kp_n_per_m', 'k_P'), ('pid_ki_n_per_m_s', 'k_I'), ('pid_kd_n_s_per_m', 'k_D'))
+#: The registry keys of the costs and of the tuned objective (full_metrics of the whole run).
+COST_KEYS = (
+    'peak_body_acceleration_m_s2',
+    'max_suspension_travel_m',
+    'rms_dynamic_tire_load_n',
+    'oil_consumed_m3',
+    'rms_actuator_force_n',
+    'peak_actuator_force_n',
+    'peak_actuator_power_w',
+)
 
 #: The seed's series, displacements and accelerations as magnitudes in SI units.
 PAPER: dict[str, tuple[float, ...]] = {
@@ -146,20 +183,31 @@ def step_response(
 
 
 def run(runner: Runner, duration_s: float | None = None) -> SeedResult:
-    """The seed 003 reproduction: four step runs and the numbers of Tables 1-2 and section 4."""
+    """The seed 003 reproduction: five step runs and the numbers of Tables 1-2 and section 4."""
     extra = [] if duration_s is None else [f'duration_s:={float(duration_s)!r}']
     out: dict[str, StepResponse] = {}
+    costs: dict[str, dict[str, float]] = {}
     for key, (_, scenario, overrides, _) in RUNS.items():
         ov = list(overrides) + extra
         road = load_scenario(config_path(scenario), overrides=ov).road
-        record = runner.record(scenario, ov, f'seed003 {key}')
+        record = runner.record(scenario, ov, f'seed003 {key}', OVERLAYS.get(key))
         out[key] = step_response(
             record,
             road.step_height_m,
             road.start_time_s,
             road.start_time_s + road.step_rise_time_s,
         )
-    return _result(out)
+        metrics = full_metrics(record)
+        costs[key] = {k: float(metrics.get(k, float('nan'))) for k in COST_KEYS}
+    return _result(out, costs, {key: pid_gains(key) for key in ('cylinder', 'tuned')})
+
+
+def pid_gains(key: str) -> tuple[float, float, float]:
+    """k_P, k_I, k_D of run ``key`` as read from its files (m of spool per m, m*s, m/s)."""
+    _, scenario, overrides, _ = RUNS[key]
+    files = [config_path(scenario)] + ([config_path(OVERLAYS[key])] if key in OVERLAYS else [])
+    c = load_scenario(files, overrides=list(overrides)).values['controller']
+    return (float(c[PID_GAINS[0][0]]), float(c[PID_GAINS[1][0]]), float(c[PID_GAINS[2][0]]))
 
 
 EXPLAIN = {
@@ -184,10 +232,20 @@ EXPLAIN = {
         'drive a valve and cannot be converted to a force without the flow scale of eq. 5, which '
         'it does not give.'
     ),
+    'tuned': (
+        "The seed's PID on the spool with the gains suspension-tune chose for the lowest peak "
+        "body acceleration, the travel at most passive's (config/seed003_tuned_pid.yaml, "
+        'docs/tuning.md); bulk modulus, valve, spool lag and bypass as in the row with the '
+        "seed's gains."
+    ),
 }
 
 
-def _result(r: dict[str, StepResponse]) -> SeedResult:
+def _result(
+    r: dict[str, StepResponse],
+    costs: dict[str, dict[str, float]],
+    gains: dict[str, tuple[float, float, float]],
+) -> SeedResult:
     c: list[Comparison] = []
     for i in range(3):
         c.append(
@@ -200,7 +258,7 @@ def _result(r: dict[str, StepResponse]) -> SeedResult:
                 EXPLAIN['passive_peaks'],
             )
         )
-    for key in ('cylinder', 'force_pid'):
+    for key in ACTIVE:
         label, _, _, base = RUNS[key]
         for i in range(3):
             ours = r[key].peaks_m[i]
@@ -251,7 +309,7 @@ def _result(r: dict[str, StepResponse]) -> SeedResult:
                 accel_notes[i] + EXPLAIN['passive_peaks'],
             )
         )
-    for key in ('cylinder', 'force_pid'):
+    for key in ACTIVE:
         label, _, _, base = RUNS[key]
         reductions = []
         for i in range(2):
@@ -298,7 +356,7 @@ def _result(r: dict[str, StepResponse]) -> SeedResult:
             '5 % of the step height. The seed prints two passive values (1.61 s, 1.63 s).',
         )
     )
-    for key in ('cylinder', 'force_pid'):
+    for key in ACTIVE:
         label = RUNS[key][0]
         c.append(
             Comparison(
@@ -322,7 +380,7 @@ def _result(r: dict[str, StepResponse]) -> SeedResult:
             'body mode alone has 3500 / (2 sqrt(29000 * 1300)) = 0.285.',
         )
     )
-    for key in ('cylinder', 'force_pid'):
+    for key in ACTIVE:
         label = RUNS[key][0]
         c.append(
             Comparison(
@@ -368,6 +426,33 @@ def _result(r: dict[str, StepResponse]) -> SeedResult:
         ),
         rows,
     )
+    cost_rows = tuple(
+        (
+            RUNS[k][0],
+            f'{v["peak_body_acceleration_m_s2"]:.2f}',
+            f'{v["max_suspension_travel_m"] * 1e3:.1f}',
+            f'{v["rms_dynamic_tire_load_n"]:.0f}',
+            f'{v["oil_consumed_m3"] * 1e3:.3f}' if not math.isnan(v['oil_consumed_m3']) else '-',
+            f'{v["rms_actuator_force_n"]:.0f}',
+            f'{v["peak_actuator_force_n"]:.0f}',
+            f'{v["peak_actuator_power_w"] / 1e3:.2f}',
+        )
+        for k, v in costs.items()
+    )
+    cost_table = Table(
+        'What each run costs (whole run)',
+        (
+            'run',
+            'peak |a_s| (m/s^2)',
+            'max travel (mm)',
+            'RMS F_t - W (N)',
+            'oil used (L)',
+            'RMS F_a (N)',
+            'peak F_a (N)',
+            'peak F_a v (kW)',
+        ),
+        cost_rows,
+    )
     notes = (
         'Parameters of section 2 with the swaps and unit readings documented in '
         'config/seed003_hydraulic_truck.yaml '
@@ -380,12 +465,65 @@ def _result(r: dict[str, StepResponse]) -> SeedResult:
         'passive (it '
         'locks the oil column), so the baseline is the plant with the ideal actuator and zero '
         'demand.',
+        _reachable(costs, gains),
+        'Oil used is the oil taken from the supply (the integral of the flow through the valve '
+        'edge open to the supply); peak F_a v is the largest mechanical power of the cylinder on '
+        'the stroke; the ideal actuator of the force PID reports no flow.',
     )
     return SeedResult(
         '003',
         TITLE,
-        'config/seed003_hydraulic_truck.yaml, config/pid_seed003_like.yaml',
+        'config/seed003_hydraulic_truck.yaml (+ config/seed003_tuned_pid.yaml), '
+        'config/pid_seed003_like.yaml',
         tuple(c),
-        (table,),
+        (table, cost_table),
         notes,
+    )
+
+
+def _reachable(costs: dict[str, dict[str, float]], gains: dict[str, tuple[float, ...]]) -> str:
+    """Whether the tuned PID reaches Table 2's reduction of the peak, why not, at what cost."""
+    peak = {k: v['peak_body_acceleration_m_s2'] for k, v in costs.items()}
+    change = (peak['tuned'] - peak['passive']) / peak['passive'] * 100.0
+    paper = (PAPER['a_active'][0] - PAPER['a_passive'][0]) / PAPER['a_passive'][0] * 100.0
+    verdict = 'reached' if change <= paper else 'not reached'
+
+    def text(g: tuple[float, ...]) -> str:
+        return ', '.join(f'{sym} {v:.3g}' for (_, sym), v in zip(PID_GAINS, g))
+
+    scenario = load_scenario(config_path(RUNS['cylinder'][1]))
+    a = scenario.actuator
+    q_max = HydraulicCylinder(a).flow_gain * math.sqrt(
+        a.hydraulic_supply_pressure_pa - a.hydraulic_return_pressure_pa
+    )
+    rise = scenario.road.step_rise_time_s
+    q_step = a.hydraulic_area_b_m2 * STEP_HEIGHT_M / rise
+    t, u = costs['tuned'], costs['cylinder']
+
+    def oil(c: dict[str, float]) -> str:
+        return f'{c["oil_consumed_m3"] * 1e3:.3f}'
+
+    def kw(c: dict[str, float]) -> str:
+        return f'{c["peak_actuator_power_w"] / 1e3:.1f}'
+
+    def mm(c: dict[str, float]) -> str:
+        return f'{c["max_suspension_travel_m"] * 1e3:.0f}'
+
+    return (
+        f"Tuned (suspension-tune, docs/tuning.md): {text(gains['tuned'])} (the seed's "
+        f"{text(gains['cylinder'])}) give a peak body acceleration of {peak['tuned']:.2f} m/s^2, "
+        f"{peak['cylinder']:.2f} with the seed's gains and {peak['passive']:.2f} passive: "
+        f'{change:+.1f} % vs passive against Table 2\'s {paper:+.1f} % (a_1): {verdict}. '
+        + (
+            'The peak comes from the step itself, which drives the stroke faster than the valve '
+            f'can follow: the step needs about S H / t_rise = {q_step * 1e3:.0f} L/s through the '
+            'cylinder, the valve passes at most C_d A_max sqrt(2 (P_s - P_r) / rho) = '
+            f'{q_max * 1e3:.2f} L/s at full opening, so the oil column and the piston bypass pass '
+            'the step to the body whatever the spool does. '
+            if q_max < q_step
+            else ''
+        )
+        + f'Cost of the tuned run: {oil(t)} L of oil ({oil(u)} L with the seed\'s gains), peak '
+        f'cylinder power {kw(t)} kW ({kw(u)} kW), max travel {mm(t)} mm (passive '
+        f"{mm(costs['passive'])} mm)."
     )
