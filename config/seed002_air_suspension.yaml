@@ -3,6 +3,9 @@
 # A standard ROS 2 params file: suspension-sim and the node graph read the same file.
 #   suspension-sim config/seed002_air_suspension.yaml                                  # pressure control
 #   suspension-sim config/seed002_air_suspension.yaml -p controller:type:=passive      # valves shut
+# Tuned (suspension-tune, docs/tuning.md): the law's gains below are not; the overlays
+#   config/seed002_tuned_on_off.yaml, config/seed002_tuned_proportional.yaml are, read after this file:
+#   suspension-sim config/seed002_air_suspension.yaml config/seed002_tuned_on_off.yaml
 #
 # The air spring is the pneumatic actuator: it carries the body (pneumatic_static_load_n = m_s g) and the
 # plant's own spring is 0 (spring_stiffness_n_per_m: 0.0). The plant keeps the weak damper and friction.

@@ -16,6 +16,8 @@
 #   peak body acceleration 13.8 vs 9.7 m/s^2 passive: WORSE             (Table 2: -45.2 %), the oil column
 #                       transmits the step's stroke rate to the body.
 # Not a reproduction: the bulk modulus, valve size, spool lag and bypass are ours (the seed gives none).
+# Tuned for the peak body acceleration (suspension-tune, docs/tuning.md): config/seed003_tuned_pid.yaml,
+# read after this file; the best gains are 0 (the valve shut), 13.7 m/s^2: the PID cannot lower the peak.
 /**:
   ros__parameters:
     time_step_s: 0.001        # s

@@ -316,9 +316,9 @@ def _reachable(n: dict[str, RideNumbers], other: dict[str, OtherNumbers]) -> str
         t, u, p = other[key], other[untuned], other['passive']
         parts.append(
             f'{RUN_NAMES[key]}: {gains}; {verdict}. It costs {t.air_consumed_kg * 1e3:.2f} g of '
-            f'air over the run ({u.air_consumed_kg * 1e3:.2f} g untuned), '
-            f'{t.valve_openings:.0f} valve openings ({u.valve_openings:.0f} untuned), valves '
-            f'open {t.valve_open_fraction * 100:.1f} % of the run '
+            f'air over the run ({u.air_consumed_kg * 1e3:.2f} g untuned), valve openings '
+            f'{t.valve_openings:.0f} ({u.valve_openings:.0f} untuned), valves open '
+            f'{t.valve_open_fraction * 100:.1f} % of the run '
             f'({u.valve_open_fraction * 100:.1f} % untuned); the ISO 2631-1 a_w moves from '
             f'{p.wk_rms_m_s2:.3f} m/s^2 (passive) to {t.wk_rms_m_s2:.3f} m/s^2'
         )
