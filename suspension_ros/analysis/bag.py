@@ -8,7 +8,7 @@ from pathlib import Path
 from suspension_ros.analysis.bag_analysis import BagAnalysis
 from suspension_ros.analysis.in_memory import analyze_bag_in_memory
 from suspension_ros.analysis.streaming import analyze_bag_streaming
-from suspension_ros.bags.reader import RunBagStream
+from suspension_ros.bags.reader import Progress, RunBagStream
 
 __all__ = ['STREAMING_CHOICES', 'STREAM_THRESHOLD_MESSAGES', 'analyze_bag']
 
@@ -27,6 +27,8 @@ def analyze_bag(
     weighting: str = 'wk',
     clearances: tuple[float, float] | None = None,
     streaming: str = 'auto',
+    bulk: bool = True,
+    progress: Progress | None = None,
 ) -> BagAnalysis:
     """Analyse one bag: every metric of ``full_metrics``, the loss per topic, what was noticed.
 
@@ -44,6 +46,11 @@ def analyze_bag(
         Bump stop clearances (compression, rebound), m: adds the time on the stops.
     streaming : {'auto', 'always', 'never'}
         ``'auto'``: streaming above :data:`STREAM_THRESHOLD_MESSAGES` messages.
+    bulk : bool
+        Decode (and join) fixed-layout messages in bulk, the same numbers
+        (``docs/analysis.md``); False: every message by itself, as the reference.
+    progress : callable, optional
+        ``progress(messages_read, messages_in_bag)``, called now and then while reading.
     """
     if streaming not in STREAMING_CHOICES:
         raise ValueError(f'streaming {streaming!r}: one of {", ".join(STREAMING_CHOICES)}')
@@ -54,5 +61,11 @@ def analyze_bag(
         use_stream = streaming == 'always'
     run = analyze_bag_streaming if use_stream else analyze_bag_in_memory
     return run(
-        path, topics=topics, namespace=namespace, weighting=weighting, clearances=clearances
+        path,
+        topics=topics,
+        namespace=namespace,
+        weighting=weighting,
+        clearances=clearances,
+        bulk=bulk,
+        progress=progress,
     )

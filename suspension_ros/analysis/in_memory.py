@@ -9,9 +9,9 @@ import numpy as np
 
 from suspension_ros.analysis.bag_analysis import BagAnalysis, no_finite_rows_error, reading_notes
 from suspension_ros.analysis.omissions import spectral_omission
-from suspension_ros.bags import ROLES, read_run_bag
+from suspension_ros.bags import ROLES
 from suspension_ros.bags.loss import LossCounter, TopicLoss, finish
-from suspension_ros.bags.reader import RunBagStream, channel_sources
+from suspension_ros.bags.reader import Progress, channel_sources, read_run_bag_stamps
 from suspension_ros.core.units import NS_PER_S
 from suspension_ros.metrics.finite import drop_nonfinite_rows
 from suspension_ros.metrics.registry import MetricValue
@@ -21,12 +21,12 @@ __all__ = ['analyze_bag_in_memory']
 
 
 def _loss_from_stamps(
-    stream: RunBagStream, period_ns: int, lockstep: bool
+    topics: dict[str, str], stamps: dict[str, np.ndarray], period_ns: int, lockstep: bool
 ) -> dict[str, TopicLoss]:
-    """Loss per role from the header stamps of a raw pass over the bag (bounded memory)."""
-    counters = {role: LossCounter(stream.topics[role], period_ns, lockstep) for role in ROLES}
-    for role, stamp_ns in stream.stamps():
-        counters[role].add(stamp_ns)
+    """Loss per role from each role's header stamps in log order (every message read)."""
+    counters = {role: LossCounter(topics[role], period_ns, lockstep) for role in ROLES}
+    for role, counter in counters.items():
+        counter.add_many(stamps[role])
     return finish(counters)
 
 
@@ -37,14 +37,19 @@ def analyze_bag_in_memory(
     namespace: str | None = None,
     weighting: str = 'wk',
     clearances: tuple[float, float] | None = None,
+    bulk: bool = True,
+    progress: Progress | None = None,
 ) -> BagAnalysis:
     """Analyse a bag with :func:`read_run_bag` (whole arrays) and :func:`full_metrics`.
 
     ``clearances``: the bump stop clearances (compression, rebound), m, for the time on the
     stops. Rows with a non-finite loop value are left out of the metrics and reported. Loss
-    accounting reads the header stamps in a second, raw pass over the bag (bounded memory).
+    accounting counts the header stamps of every message read, per topic in log order.
+    ``bulk`` and ``progress`` as for :func:`~suspension_ros.bags.reader.read_run_bag`.
     """
-    record = read_run_bag(path, topics=topics, namespace=namespace)
+    record, stamps_by_role = read_run_bag_stamps(
+        path, topics=topics, namespace=namespace, bulk=bulk, progress=progress
+    )
     sources = channel_sources(
         {role: record.extra[f'topic.{role}'] for role in ROLES if f'topic.{role}' in record.extra}
     )
@@ -68,8 +73,8 @@ def analyze_bag_in_memory(
         record, weighting=weighting, compression_clearance_m=c, rebound_clearance_m=r
     )
 
-    with RunBagStream(path, topics=topics, namespace=namespace) as stream:
-        loss = _loss_from_stamps(stream, max(period_ns, 1), lockstep)
+    topic_of = {role: str(record.extra[f'topic.{role}']) for role in ROLES}
+    loss = _loss_from_stamps(topic_of, stamps_by_role, max(period_ns, 1), lockstep)
     notes = reading_notes(
         int(record.extra.get('dropped_rows', '0')),
         int(record.extra.get('padded_messages', '0')),

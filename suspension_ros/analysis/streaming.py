@@ -20,15 +20,19 @@ from suspension_ros import contract
 from suspension_ros.analysis.bag_analysis import BagAnalysis, no_finite_rows_error, reading_notes
 from suspension_ros.analysis.omissions import spectral_omission
 from suspension_ros.bags import ROLES
+from suspension_ros.bags.block_join import BlockJoiner, RowBlock, UnjoinableBlock
 from suspension_ros.bags.loss import LossCounter, finish
 from suspension_ros.bags.reader import (
+    PROGRESS_EVERY,
     ROLE_CHANNELS,
     STREAMED_FLOW_CHANNELS,
+    Progress,
     RunBagStream,
     StreamJoiner,
     channel_sources,
     probe_join,
 )
+from suspension_ros.bags.role_blocks import ACTUATOR, RoleBlock
 from suspension_ros.core.errors import SuspensionError
 from suspension_ros.core.run_record import CHANNELS, RunRecord
 from suspension_ros.core.units import NS_PER_S
@@ -283,6 +287,35 @@ def _chunk(
     return out
 
 
+def _row_chunk(rows: RowBlock, gravity_m_s2: float) -> dict[str, np.ndarray]:
+    """:func:`_chunk` of joined rows in arrays (the same arrays, from the same values)."""
+    out = {'time_s': rows.stamps / NS_PER_S}
+    for role, i, name in _ROW_LAYOUT:
+        out[name] = np.array(rows.values[role][:, i], dtype=float)
+    out['body_acceleration_m_s2'] = contract.body_acceleration_from_imu_z(
+        out['body_acceleration_m_s2'], gravity_m_s2
+    )
+    return out
+
+
+#: Channels per role of a joined row (the actuator's with the streamed flows).
+_WIDTHS = {
+    role: len(chans) + (len(STREAMED_FLOW_CHANNELS) if role == ACTUATOR else 0)
+    for role, chans in ROLE_CHANNELS.items()
+}
+
+
+def _streamed_values(block: RoleBlock) -> dict[str, np.ndarray]:
+    """The block's values per role, the actuator's followed by the flows (NaN where absent)."""
+    values = dict(block.values)
+    actuator = values[ACTUATOR]
+    nan = np.full(actuator.shape[0], np.nan)
+    values[ACTUATOR] = np.column_stack(
+        [actuator] + [block.named.get(name, nan) for name in STREAMED_FLOW_CHANNELS]
+    )
+    return values
+
+
 def analyze_bag_streaming(
     path: str | Path,
     *,
@@ -294,6 +327,8 @@ def analyze_bag_streaming(
     post_s: float = TRANSIENT_WINDOW_S,
     segment_s: float = 10.0,
     chunk_rows: int = CHUNK_ROWS,
+    bulk: bool = True,
+    progress: Progress | None = None,
 ) -> BagAnalysis:
     """Analyse a bag in one streaming pass, in bounded memory.
 
@@ -310,7 +345,37 @@ def analyze_bag_streaming(
     real time, their mean step); the in-memory path uses the mean step of the whole record. For
     a lock-step bag both are dt to round-off; for a real-time bag they differ by the jitter over
     the probe (both paths treat the held samples as uniformly sampled).
+
+    With ``bulk`` (the default) the messages are decoded and joined a block at a time
+    (:meth:`~suspension_ros.bags.reader.RunBagStream.blocks`,
+    :class:`~suspension_ros.bags.block_join.BlockJoiner`): the same rows in the same chunks, so
+    the same numbers; a bag the block join cannot follow exactly (a topic more than
+    ``max_pending`` plant states behind) is read again message by message. ``bulk=False`` reads
+    every message by itself. ``progress(messages_read, messages_in_bag)`` is called now and then.
     """
+    args = (path, topics, namespace, weighting, clearances, pre_s, post_s, segment_s, chunk_rows)
+    if bulk:
+        try:
+            return _analyze(*args, True, progress)
+        except UnjoinableBlock:
+            pass
+    return _analyze(*args, False, progress)
+
+
+def _analyze(
+    path: str | Path,
+    topics: Mapping[str, str] | None,
+    namespace: str | None,
+    weighting: str,
+    clearances: tuple[float, float] | None,
+    pre_s: float,
+    post_s: float,
+    segment_s: float,
+    chunk_rows: int,
+    bulk: bool,
+    progress: Progress | None,
+) -> BagAnalysis:
+    """:func:`analyze_bag_streaming`, the blocks or the messages one by one (``bulk``)."""
     with RunBagStream(path, topics=topics, namespace=namespace) as stream:
         mode, period_ns = probe_join(stream)
         if period_ns <= 0:
@@ -320,28 +385,50 @@ def analyze_bag_streaming(
         lockstep = mode == 'exact'
         dt_s = period_ns / NS_PER_S
         acc = StreamMetrics(dt_s, weighting, clearances, pre_s, post_s, segment_s)
-        joiner = StreamJoiner(mode)
+        joiner: StreamJoiner | BlockJoiner = (
+            BlockJoiner(mode, _WIDTHS) if bulk else StreamJoiner(mode)
+        )
         counters = {role: LossCounter(stream.topics[role], period_ns, lockstep) for role in ROLES}
         finite = NonFiniteTracker(
             [name for name in ('time_s', *(n for _, _, n in _ROW_LAYOUT)) if name in LOOP_CHANNELS]
         )
         sources = channel_sources(stream.topics)
 
-        def feed(rows: list[tuple[int, dict[str, tuple[float, ...]]]]) -> None:
-            chunk = finite.filter(_chunk(rows, stream.gravity_m_s2))
+        def feed(chunk: dict[str, np.ndarray]) -> None:
+            chunk = finite.filter(chunk)
             if chunk['time_s'].size:
                 acc.add(chunk)
 
-        rows: list[tuple[int, dict[str, tuple[float, ...]]]] = []
-        for role, stamp_ns, values in stream.messages():
-            counters[role].add(stamp_ns)
-            rows.extend(joiner.add(role, stamp_ns, values))
-            if len(rows) >= chunk_rows:
-                feed(rows)
-                rows = []
-        rows.extend(joiner.finish())
-        if rows:
-            feed(rows)
+        total = stream.message_count
+        if isinstance(joiner, BlockJoiner):
+            waiting = RowBlock.empty(_WIDTHS)
+            for block in stream.blocks():
+                for role in ROLES:
+                    counters[role].add_many(block.stamps_of(role))
+                released = joiner.add(block, _streamed_values(block))
+                chunks, waiting = RowBlock.join([waiting, released]).cut(chunk_rows)
+                for part in chunks:
+                    feed(_row_chunk(part, stream.gravity_m_s2))
+                if progress is not None:
+                    progress(block.first_index + len(block), total)
+            waiting = RowBlock.join([waiting, joiner.finish()])
+            if len(waiting):
+                feed(_row_chunk(waiting, stream.gravity_m_s2))
+        else:
+            rows: list[tuple[int, dict[str, tuple[float, ...]]]] = []
+            for i, (role, stamp_ns, values) in enumerate(stream.messages()):
+                counters[role].add(stamp_ns)
+                rows.extend(joiner.add(role, stamp_ns, values))
+                if len(rows) >= chunk_rows:
+                    feed(_chunk(rows, stream.gravity_m_s2))
+                    rows = []
+                if progress is not None and i % PROGRESS_EVERY == PROGRESS_EVERY - 1:
+                    progress(i + 1, total)
+            rows.extend(joiner.finish())
+            if rows:
+                feed(_chunk(rows, stream.gravity_m_s2))
+        if progress is not None:
+            progress(total, total)
         if acc.n == 0 and finite.dropped_rows:
             raise no_finite_rows_error(path, finite.findings(), sources)
         if acc.n == 0:

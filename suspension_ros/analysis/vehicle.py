@@ -151,6 +151,7 @@ def analyze_vehicle_bag(
     weighting: str = 'wk',
     clearances: tuple[float, float] | None = None,
     streaming: str = 'auto',
+    bulk: bool = True,
 ) -> VehicleAnalysis:
     """Analyse a vehicle bag: every present corner as a quarter car, and the body.
 
@@ -174,6 +175,8 @@ def analyze_vehicle_bag(
         As for ``analyze_bag``, per corner; the body is always read in one bounded pass, and
         keeps its whole record for the plots unless streamed (then the first
         ``TRANSIENT_PRE_S + TRANSIENT_WINDOW_S`` seconds).
+    bulk : bool
+        Decode fixed-layout messages in bulk (the same numbers); False: one by one.
 
     Raises
     ------
@@ -199,6 +202,7 @@ def analyze_vehicle_bag(
             weighting=weighting,
             clearances=clearances,
             streaming=modes[corner],
+            bulk=bulk,
         )
     result.body = analyze_body(
         path,
@@ -206,5 +210,6 @@ def analyze_vehicle_bag(
         namespace=vehicle.namespace or '/',
         keep_s=TRANSIENT_PRE_S + TRANSIENT_WINDOW_S if body_streamed else None,
         streamed=body_streamed,
+        bulk=bulk,
     )
     return result

@@ -95,12 +95,19 @@ def probe_body_period(
     return False, int(round((distinct[-1] - distinct[0]) / (distinct.size - 1)))
 
 
+#: Below every stamp a message can carry: no message kept yet.
+_NONE = np.iinfo(np.int64).min
+
+
 class _Rows:
-    """Rows of the body state gathered into chunks (time_s and every body channel)."""
+    """Rows of the body state gathered into chunks (time_s and every body channel).
+
+    Lists of the messages read one by one, or arrays of those read in blocks.
+    """
 
     def __init__(self) -> None:
-        self.stamps: list[int] = []
-        self.values: list[tuple[float, ...]] = []
+        self.stamps: list[int] | np.ndarray = []
+        self.values: list[tuple[float, ...]] | np.ndarray = []
 
     def chunk(self) -> dict[str, np.ndarray]:
         columns = np.array(self.values, dtype=float).reshape(len(self.values), len(BODY_CHANNELS))
@@ -119,6 +126,7 @@ def analyze_body(
     streamed: bool = False,
     integration_time_s: float = 1.0,
     chunk_rows: int = CHUNK_ROWS,
+    bulk: bool = True,
 ) -> BodyAnalysis:
     """Analyse a vehicle bag's body state: every ``BODY_METRICS`` entry, its loss, notes.
 
@@ -139,6 +147,9 @@ def analyze_body(
         MTVV window of the heave, s.
     chunk_rows : int
         Rows handed to the accumulators at a time.
+    bulk : bool
+        Decode fixed-layout messages in bulk (:meth:`BodyStateStream.blocks`; the same rows in
+        the same chunks); False: every message by itself.
 
     Raises
     ------
@@ -175,17 +186,38 @@ def analyze_body(
                 kept.append({k: v[:room] for k, v in chunk.items()})
                 kept_rows += min(room, size)
 
-        for stamp_ns, values in stream.messages():
-            counter.add(stamp_ns)
-            if last is not None and stamp_ns <= last:
-                continue  # a duplicate or late message: the first of a stamp is kept (loss says)
-            last = stamp_ns
-            rows.stamps.append(stamp_ns)
-            rows.values.append(values)
-            total += 1
-            if len(rows.stamps) >= chunk_rows:
-                feed()
-        if rows.stamps:
+        if bulk:
+            waiting_stamps = np.zeros(0, dtype=np.int64)
+            waiting = np.zeros((0, len(BODY_CHANNELS)))
+            for stamps, values in stream.blocks():
+                counter.add_many(stamps)
+                # A duplicate or late message: the first of a stamp is kept (loss says).
+                newest = np.maximum.accumulate(
+                    np.concatenate(([_NONE if last is None else last], stamps))
+                )
+                keep = stamps > newest[:-1]
+                if np.any(keep):
+                    last = int(stamps[keep][-1])
+                waiting_stamps = np.concatenate((waiting_stamps, stamps[keep]))
+                waiting = np.concatenate((waiting, values[keep]))
+                total += int(np.count_nonzero(keep))
+                while waiting_stamps.size >= chunk_rows:
+                    rows.stamps, rows.values = waiting_stamps[:chunk_rows], waiting[:chunk_rows]
+                    feed()
+                    waiting_stamps, waiting = waiting_stamps[chunk_rows:], waiting[chunk_rows:]
+            rows.stamps, rows.values = waiting_stamps, waiting
+        else:
+            for stamp_ns, values in stream.messages():
+                counter.add(stamp_ns)
+                if last is not None and stamp_ns <= last:
+                    continue  # a duplicate or late message: the first of a stamp is kept
+                last = stamp_ns
+                rows.stamps.append(stamp_ns)
+                rows.values.append(values)
+                total += 1
+                if len(rows.stamps) >= chunk_rows:
+                    feed()
+        if len(rows.stamps):
             feed()
         sources = body_channel_sources(topic)
         if acc.n == 0 and finite.findings():

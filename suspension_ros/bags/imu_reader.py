@@ -25,9 +25,11 @@ from typing import Any
 import numpy as np
 
 from suspension_ros import cdr
+from suspension_ros.bags import fixed_layout as fl
 from suspension_ros.bags.errors import BagError
 from suspension_ros.bags.opening import open_bag
-from suspension_ros.bags.reader import _messages, deserialize_cdr_tolerant
+from suspension_ros.bags.raw_blocks import raw_blocks, raw_messages
+from suspension_ros.bags.roles import deserialize_cdr_tolerant
 from suspension_ros.bags.typestore import IMU, JOINT_STATE
 from suspension_ros.bags.writer import absolute_topic_name
 from suspension_ros.cdr import CdrError
@@ -184,12 +186,69 @@ def _stamps(header: array, logged: array) -> tuple[np.ndarray, str]:
 Extractor = Callable[[Any], Sequence[float]]
 
 
+class _TopicReader:
+    """Decodes one topic's messages one by one: ``fast`` first, rosbags where it cannot."""
+
+    def __init__(
+        self,
+        path: Path,
+        topic: str,
+        deserialize: Callable[[Any, str], tuple[Any, bool]],
+        extract: Callable[[Any], Extractor],
+        fast: Callable[[bytes], tuple[int, str, Sequence[float]]] | None,
+    ) -> None:
+        self.path, self.topic = path, topic
+        self._deserialize, self._extract, self._fast = deserialize, extract, fast
+        self.values_of: Extractor | None = None
+        self.frame_id: str | None = None
+        self.padded = 0
+
+    def one(self, connection: Any, logtime_ns: int, rawdata: Any) -> tuple[int, Sequence[float]]:
+        """(header stamp ns, values) of one message."""
+        if self._fast is not None:
+            try:
+                stamp_ns, frame, row = self._fast(rawdata)
+            except CdrError:
+                pass
+            else:
+                self.frame_id = frame if self.frame_id is None else self.frame_id
+                return stamp_ns, row
+        try:
+            message, was_padded = self._deserialize(rawdata, connection.msgtype)
+        except Exception as exc:  # noqa: BLE001 - as the loop reader's decode_message
+            detail = ' '.join(str(exc).split()) or type(exc).__name__
+            raise BagError(
+                f'{self.path}: topic {self.topic}: message logged at {logtime_ns} ns cannot be '
+                f'decoded as {connection.msgtype} (damaged or of another type): {detail}'
+            ) from None
+        if self.values_of is None:
+            self.values_of = self._extract(message)
+        self.frame_id = str(message.header.frame_id) if self.frame_id is None else self.frame_id
+        self.padded += was_padded
+        stamp = message.header.stamp
+        return units.stamp_ns(stamp.sec, stamp.nanosec), self.values_of(message)
+
+    def plan(self, layout: fl.FixedLayout, probe: Any) -> fl.Columns | None:
+        """Where the values of a message of ``layout`` sit (None: decode it one by one)."""
+        if self.values_of is not None:
+            values_of = self.values_of
+        elif self._fast is not None:  # the extractor does not depend on the first message
+            values_of = self._extract(probe)
+        else:
+            return None
+        try:
+            return fl.Columns.of(layout, tuple(values_of(probe)))
+        except (KeyError, IndexError):
+            return None
+
+
 def _read(
     path: Path,
     topic: str,
     msgtype: str,
     extract: Callable[[Any], Extractor],
     fast: Callable[[bytes], tuple[int, str, Sequence[float]]] | None = None,
+    bulk: bool = True,
 ) -> tuple[np.ndarray, array, array, int, str]:
     """(values (N, K), header stamps, log times, padded count, first frame_id) of one topic.
 
@@ -197,7 +256,9 @@ def _read(
     values, so only numbers are kept (not the decoded messages). ``fast``, when given, decodes
     the raw bytes into (stamp, frame_id, the same K values) without rosbags (several times
     quicker); a message it cannot read (:class:`~suspension_ros.cdr.CdrError`) is decoded by
-    rosbags instead.
+    rosbags instead. With ``bulk``, the topic's first message is decoded so and every later one
+    of a fixed layout in bulk (:mod:`~suspension_ros.bags.fixed_layout`, where its values sit
+    learnt from the same extractor), the rest one by one.
     """
     reader = open_bag(path)
     try:
@@ -207,45 +268,52 @@ def _read(
             raise BagError(f'{path}: topic {topic} is {found}; expected a {msgtype}')
         connections = [c for c in reader.connections if c.topic == topic]
         deserialize = functools.partial(deserialize_cdr_tolerant, reader.typestore)
+        one = _TopicReader(path, topic, deserialize, extract, fast)
         values = array('d')
         header, logged = array('q'), array('q')
-        padded = 0
-        frame_id: str | None = None
-        values_of: Extractor | None = None
-        for connection, logtime_ns, rawdata in _messages(path, reader, connections):
-            if fast is not None:
-                try:
-                    stamp_ns, frame, row = fast(rawdata)
-                except CdrError:
-                    pass
-                else:
-                    header.append(stamp_ns)
-                    logged.append(int(logtime_ns))
-                    values.extend(row)
-                    frame_id = frame if frame_id is None else frame_id
-                    continue
-            try:
-                message, was_padded = deserialize(rawdata, connection.msgtype)
-            except Exception as exc:  # noqa: BLE001 - as the loop reader's _decode
-                detail = ' '.join(str(exc).split()) or type(exc).__name__
-                raise BagError(
-                    f'{path}: topic {topic}: message logged at {logtime_ns} ns cannot be decoded '
-                    f'as {connection.msgtype} (damaged or of another type): {detail}'
-                ) from None
-            if values_of is None:
-                values_of = extract(message)
-            frame_id = str(message.header.frame_id) if frame_id is None else frame_id
-            padded += was_padded
-            stamp = message.header.stamp
-            header.append(units.stamp_ns(stamp.sec, stamp.nanosec))
-            logged.append(int(logtime_ns))
-            values.extend(values_of(message))
+        if not bulk:
+            for connection, logtime_ns, rawdata in raw_messages(path, reader, connections):
+                stamp_ns, row = one.one(connection, logtime_ns, rawdata)
+                header.append(stamp_ns)
+                logged.append(int(logtime_ns))
+                values.extend(row)
+        else:
+            caches = [fl.LayoutCache(c.msgtype, one.plan) for c in connections]
+            width = 0
+            for raw in raw_blocks(path, reader, connections):
+                todo = np.arange(len(raw))
+                first = None
+                if not header and not width:  # the topic's first message, by itself
+                    first = one.one(
+                        connections[int(raw.connection[0])], int(raw.log_ns[0]), raw.data(0)
+                    )
+                    width = len(first[1])
+                    todo = todo[1:]
+                stamps = np.zeros(len(raw), dtype=np.int64)
+                rows = np.empty((len(raw), width))
+                if first is not None:
+                    stamps[0], rows[0] = first
+                rest = []
+                for k in np.unique(raw.connection[todo]).tolist():
+                    where = todo[raw.connection[todo] == k]
+                    found, left = caches[k].split(raw.buf, raw.start[where], raw.size[where])
+                    for columns, hit in found:
+                        starts = raw.start[where[hit]]
+                        stamps[where[hit]] = fl.stamps(raw.buf, starts)
+                        rows[where[hit]] = columns.read(raw.buf, starts)
+                    rest.append(where[left])
+                for i in np.sort(np.concatenate(rest)).tolist() if rest else []:
+                    connection = connections[int(raw.connection[i])]
+                    stamps[i], rows[i] = one.one(connection, int(raw.log_ns[i]), raw.data(i))
+                header.frombytes(stamps.tobytes())
+                logged.frombytes(raw.log_ns.astype(np.int64).tobytes())
+                values.frombytes(rows.tobytes())
     finally:
         reader.close()
     if not header:
         raise BagError(f'{path}: topic {topic} has no messages')
     columns = np.frombuffer(values, dtype=np.float64).reshape(len(header), -1).copy()
-    return columns, header, logged, padded, frame_id or ''
+    return columns, header, logged, one.padded, one.frame_id or ''
 
 
 def _imu_values(message: Any) -> tuple[float, ...]:
@@ -278,12 +346,13 @@ def _imu_fast(rawdata: bytes) -> tuple[int, str, tuple[float, ...]]:
     )
 
 
-def read_imu(path: str | Path, topic: str) -> ImuLog:
+def read_imu(path: str | Path, topic: str, *, bulk: bool = True) -> ImuLog:
     """Read every message of the Imu ``topic`` of the bag at ``path`` (whole arrays).
 
     Memory: 80 bytes per message while reading, 64 after (an hour at 1 kHz: about 300 MB).
     Messages are decoded from their plain-CDR bytes (:func:`~suspension_ros.cdr.decode_imu`),
-    or by rosbags where those cannot be read so.
+    or by rosbags where those cannot be read so; with ``bulk``, those of a fixed layout many at
+    a time with numpy (the same values).
 
     Raises
     ------
@@ -293,7 +362,7 @@ def read_imu(path: str | Path, topic: str) -> ImuLog:
     """
     path = Path(path)
     columns, header, logged, padded, frame_id = _read(
-        path, topic, IMU, lambda _: _imu_values, _imu_fast
+        path, topic, IMU, lambda _: _imu_values, _imu_fast, bulk
     )
     stamps, source = _stamps(header, logged)
     return ImuLog(
@@ -323,11 +392,12 @@ def _positions_by_name(names: tuple[str, ...]) -> Extractor:
     return values
 
 
-def read_joint_positions(path: str | Path, topic: str) -> JointLog:
+def read_joint_positions(path: str | Path, topic: str, *, bulk: bool = True) -> JointLog:
     """Read the joint positions of the JointState ``topic`` of the bag at ``path``.
 
     The joints are those the first message names; a later message's positions are taken by
-    name (NaN for a joint it does not name, or names without a position).
+    name (NaN for a joint it does not name, or names without a position). ``bulk`` as for
+    :func:`read_imu`.
 
     Raises
     ------
@@ -349,6 +419,6 @@ def read_joint_positions(path: str | Path, topic: str) -> JointLog:
             )
         return _positions_by_name(names)
 
-    columns, header, logged, padded, _ = _read(path, topic, JOINT_STATE, extractor)
+    columns, header, logged, padded, _ = _read(path, topic, JOINT_STATE, extractor, None, bulk)
     stamps, source = _stamps(header, logged)
     return JointLog(topic, names, stamps, columns, source, padded)

@@ -26,6 +26,8 @@ from collections import deque
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass
 
+import numpy as np
+
 __all__ = [
     'GAP_TOLERANCE',
     'RECENT_STAMPS',
@@ -99,8 +101,54 @@ class LossCounter:
         self._max: int | None = None
         self._recent: deque[int] = deque(maxlen=RECENT_STAMPS)
         self._recent_set: set[int] = set()
+        # Stamps added by add_many after those of _recent, not yet in it (it is built when add
+        # needs it: an in-order block never looks at it).
+        self._recent_tail = np.zeros(0, dtype=np.int64)
+
+    def _settle_recent(self) -> None:
+        """Move the stamps :meth:`add_many` kept aside into the ring of recent stamps."""
+        if self._recent_tail.size:
+            recent = list(self._recent) + self._recent_tail.tolist()
+            self._recent = deque(recent[-RECENT_STAMPS:], maxlen=RECENT_STAMPS)
+            self._recent_set = set(self._recent)
+            self._recent_tail = self._recent_tail[:0]
+
+    def add_many(self, stamps_ns: np.ndarray) -> None:
+        """:meth:`add` of each stamp of ``stamps_ns`` (int64, arrival order), with the same result.
+
+        A block whose stamps rise strictly from above every stamp seen so far (the usual case:
+        no duplicate, nothing out of order) is counted with numpy; any other goes through
+        :meth:`add` one stamp at a time.
+        """
+        stamps = np.asarray(stamps_ns, dtype=np.int64)
+        if stamps.size == 0:
+            return
+        if (self._max is not None and stamps[0] <= self._max) or np.any(np.diff(stamps) <= 0):
+            for stamp in stamps.tolist():
+                self.add(stamp)
+            return
+        n = int(stamps.size)
+        self.count += n
+        self.distinct += n
+        if self.lockstep:
+            self.off_grid += int(np.count_nonzero(stamps % self.period_ns))
+        first, last = int(stamps[0]), int(stamps[-1])
+        self.first = first if self.first is None else min(self.first, first)
+        self.last = last if self.last is None else max(self.last, last)
+        steps = np.diff(stamps) if self._max is None else np.diff(stamps, prepend=self._max)
+        if self.lockstep:
+            self.gaps += int(np.count_nonzero(steps > self.period_ns))
+        else:
+            long = steps[steps > GAP_TOLERANCE * self.period_ns]
+            self.gaps += int(long.size)
+            # round() of Python and np.rint both round half to even.
+            missing = np.maximum(1, np.rint(long / self.period_ns).astype(np.int64) - 1)
+            self.missing_estimate += int(missing.sum())
+        self._max = last
+        self._recent_tail = np.concatenate((self._recent_tail, stamps))[-RECENT_STAMPS:]
 
     def add(self, stamp_ns: int) -> None:
+        self._settle_recent()
         self.count += 1
         if stamp_ns in self._recent_set:
             self.duplicates += 1

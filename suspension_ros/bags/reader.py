@@ -22,12 +22,23 @@ from typing import Any
 
 import numpy as np
 from rosbags.highlevel import AnyReader
-from rosbags.serde import SerdeError
-from rosbags.typesys.store import Typestore
 
 from suspension_ros import contract
 from suspension_ros.bags.errors import BagError
 from suspension_ros.bags.opening import open_bag
+from suspension_ros.bags.raw_blocks import raw_blocks
+from suspension_ros.bags.raw_blocks import raw_messages as _messages
+from suspension_ros.bags.role_blocks import RoleBlock, RoleBlockDecoder
+from suspension_ros.bags.roles import (
+    CHANNEL_FIELDS,
+    ROLE_CHANNELS,
+    ROLES,
+    STREAMED_FLOW_CHANNELS,
+    actuator_named,
+    channel_sources,
+    decode_message,
+    deserialize_cdr_tolerant,
+)
 from suspension_ros.bags.writer import (
     CUSTOM_GRAVITY,
     CUSTOM_SCENARIO_YAML,
@@ -37,206 +48,25 @@ from suspension_ros.bags.writer import (
     namespaced_custom_key,
 )
 from suspension_ros.cdr import CdrError, decode_stamp
-from suspension_ros.core import names, units
 from suspension_ros.core.plant.params import STANDARD_GRAVITY_M_S2
 from suspension_ros.core.run_record import RunRecord
 from suspension_ros.core.units import NS_PER_S
 
-#: Role -> contract topic. ``topics=`` overrides are keyed by role or by the default relative name.
-ROLES: dict[str, names.Topic] = {
-    'road': names.ROAD_PROFILE,
-    'plant_state': names.PLANT_STATE,
-    'body_imu': names.BODY_IMU,
-    'command': names.CONTROLLER_COMMAND,
-    'actuator_state': names.ACTUATOR_STATE,
-}
-
-#: Record channels each role fills, in the order its extractor returns them.
-ROLE_CHANNELS: dict[str, tuple[str, ...]] = {
-    'road': ('road_height_m', 'road_rate_m_s'),
-    'plant_state': (
-        'sprung_position_m',
-        'sprung_velocity_m_s',
-        'unsprung_position_m',
-        'unsprung_velocity_m_s',
-        'suspension_force_n',
-        'tire_force_n',
-    ),
-    'body_imu': ('imu_specific_force_z',),
-    'command': ('command_n',),
-    'actuator_state': ('actuator_force_n', 'actuator_demand_n'),
-}
-
-#: Record channel -> (role, field of the role's message) it is read from, to name a bad sample.
-CHANNEL_FIELDS: dict[str, tuple[str, str]] = {
-    'time_s': ('plant_state', 'header.stamp'),
-    'road_height_m': ('road', 'position[road]'),
-    'road_rate_m_s': ('road', 'velocity[road]'),
-    'sprung_position_m': ('plant_state', 'position[sprung]'),
-    'sprung_velocity_m_s': ('plant_state', 'velocity[sprung]'),
-    'unsprung_position_m': ('plant_state', 'position[unsprung]'),
-    'unsprung_velocity_m_s': ('plant_state', 'velocity[unsprung]'),
-    'suspension_force_n': ('plant_state', 'effort[sprung]'),
-    'tire_force_n': ('plant_state', 'effort[unsprung]'),
-    'body_acceleration_m_s2': ('body_imu', 'linear_acceleration.z'),
-    'command_n': ('command', 'effort[actuator]'),
-    'actuator_force_n': ('actuator_state', 'position[force]'),
-    'actuator_demand_n': ('actuator_state', 'position[demand]'),
-}
-
-
-def channel_sources(topics: Mapping[str, str]) -> dict[str, str]:
-    """Record channel -> ``'<topic> <field>'`` it came from, for messages about its samples.
-
-    ``topics`` maps roles to the bag's topic names (``RunBagStream.topics``, or the record's
-    ``extra['topic.<role>']``); a role it lacks is named by its default topic.
-    """
-    return {
-        channel: f'{topics.get(role, "/" + ROLES[role].name)} {fld}'
-        for channel, (role, fld) in CHANNEL_FIELDS.items()
-    }
-
-
-# Largest trailing excess a tolerant read accepts, bytes: rclpy aligns an empty trailing float64[]
-# to 8 (4 bytes after its length), and CDR pads a message to 4; anything longer is not padding.
-_MAX_PADDING_BYTES = 7
-
-
-def deserialize_cdr_tolerant(
-    store: Typestore, rawdata: bytes | memoryview, msgtype: str
-) -> tuple[object, bool]:
-    """Deserialise a CDR message, accepting the trailing padding rclpy adds.
-
-    rclpy (Fast CDR) aligns the elements of an empty trailing ``float64[]`` (a JointState with
-    ``effort=[]``) to 8 bytes, so the buffer carries 4 bytes after the last sequence length that
-    rosbags counts as a "CDR message size mismatch". Such a message is read again with the
-    type's generated deserialiser, which returns where it stopped, and accepted if what is left
-    is shorter than one alignment unit. The padding bytes are not checked: rclpy leaves them
-    uninitialised.
-
-    Parameters
-    ----------
-    store : Typestore
-        Typestore that knows ``msgtype``.
-    rawdata : bytes or memoryview
-        Serialised message, 4-byte encapsulation header included.
-    msgtype : str
-        ROS 2 type name.
-
-    Returns
-    -------
-    (message, padded) : tuple of object and bool
-        ``padded`` is True when the message was accepted only by the tolerant path.
-
-    Raises
-    ------
-    rosbags.serde.SerdeError
-        The message is not a valid ``msgtype`` even with padding allowed.
-    """
-    try:
-        return store.deserialize_cdr(rawdata, msgtype), False
-    except SerdeError as exc:
-        if 'size mismatch' not in str(exc):
-            raise
-        msgdef = store.get_msgdef(msgtype)
-        little_endian = bool(rawdata[1])
-        func = msgdef.deserialize_cdr_le if little_endian else msgdef.deserialize_cdr_be
-        message, pos = func(memoryview(rawdata)[4:], 0, msgdef.cls, store)
-        excess = len(rawdata) - 4 - pos
-        if excess > _MAX_PADDING_BYTES:
-            raise SerdeError(
-                f'CDR message size mismatch for {msgtype!r}: {excess} bytes after the message, '
-                f'more than alignment padding ({_MAX_PADDING_BYTES}); is the message type right?'
-            ) from exc
-        return message, True
-
-
-# -- per-role decoding (all field mapping goes through the contract) -----------------------------
-
-
-def _joint_state_fields(msg: Any) -> contract.JointStateFields:
-    return contract.joint_state_fields(msg.name, msg.position, msg.velocity, msg.effort)
-
-
-def _road(msg: Any) -> tuple[float, ...]:
-    sample = contract.road_from_fields(_joint_state_fields(msg))
-    return (sample.height_m, sample.rate_m_s)
-
-
-def _plant_state(msg: Any) -> tuple[float, ...]:
-    state, suspension_force_n, tire_force_n = contract.plant_state_from_fields(
-        _joint_state_fields(msg)
-    )
-    return (
-        state.sprung_position_m,
-        state.sprung_velocity_m_s,
-        state.unsprung_position_m,
-        state.unsprung_velocity_m_s,
-        suspension_force_n,
-        tire_force_n,
-    )
-
-
-def _body_imu(msg: Any) -> tuple[float, ...]:
-    return (float(msg.linear_acceleration.z),)
-
-
-def _command(msg: Any) -> tuple[float, ...]:
-    return (contract.command_from_fields(_joint_state_fields(msg)),)
-
-
-def _actuator_state(msg: Any) -> tuple[float, ...]:
-    output = contract.actuator_from_fields(_joint_state_fields(msg))
-    return (output.force_n, output.demand_n)
-
-
-_EXTRACTORS: dict[str, Callable[[Any], tuple[float, ...]]] = {
-    'road': _road,
-    'plant_state': _plant_state,
-    'body_imu': _body_imu,
-    'command': _command,
-    'actuator_state': _actuator_state,
-}
-
-
-#: Actuator channels the streaming path carries after ``actuator_state``'s own (air, then oil).
-STREAMED_FLOW_CHANNELS = ('mass_flow_kg_s', 'supply_flow_m3_s')
-
-
-def _decode(
-    path: Path,
-    deserialize: Callable[[Any, str], tuple[Any, bool]],
-    connection: Any,
-    logtime_ns: int,
-    rawdata: Any,
-    role: str,
-) -> tuple[Any, bool, int, tuple[float, ...]]:
-    """(message, whether it was padded, header stamp in ns, the role's channel values).
-
-    Raises
-    ------
-    BagError
-        The message cannot be decoded, or does not follow the contract of its role.
-    """
-    try:
-        message, was_padded = deserialize(rawdata, connection.msgtype)
-    except Exception as exc:  # noqa: BLE001 - SerdeError, or struct/Unicode/Memory errors on damaged bytes
-        detail = ' '.join(str(exc).split()) or type(exc).__name__
-        raise BagError(
-            f'{path}: topic {connection.topic}: message logged at {logtime_ns} ns cannot be '
-            f'decoded as {connection.msgtype} (damaged or of another type): {detail}'
-        ) from None
-    stamp_ns = units.stamp_ns(message.header.stamp.sec, message.header.stamp.nanosec)
-    try:
-        values = _EXTRACTORS[role](message)
-    except (KeyError, IndexError) as exc:
-        # KeyError: an entry name is missing; IndexError: arrays shorter than the names.
-        detail = exc.args[0] if isinstance(exc, KeyError) else 'arrays shorter than the name list'
-        raise BagError(
-            f'{path}: topic {connection.topic}: message stamped {stamp_ns} ns does not follow the '
-            f'contract of {ROLES[role].name}: {detail}'
-        ) from None
-    return message, was_padded, stamp_ns, values
+__all__ = [
+    'CHANNEL_FIELDS',
+    'EXACT_JOIN_MIN_FRACTION',
+    'JOIN_PROBE_MESSAGES',
+    'ROLES',
+    'ROLE_CHANNELS',
+    'STREAMED_FLOW_CHANNELS',
+    'RunBagStream',
+    'StreamJoiner',
+    'channel_sources',
+    'deserialize_cdr_tolerant',
+    'probe_join',
+    'read_run_bag',
+    'read_run_bag_stamps',
+]
 
 
 class _Columns:
@@ -264,6 +94,24 @@ class _Columns:
         self.stamps.append(stamp_ns)
         for column, value in zip(self.values, values):
             column.append(value)
+
+    def extend(self, stamps: np.ndarray, values: np.ndarray) -> None:
+        """Many messages at once: stamps (n,) int64 ns and values (n, channels)."""
+        self.stamps.frombytes(np.ascontiguousarray(stamps, dtype=np.int64).tobytes())
+        for column, value in zip(self.values, values.T):
+            column.frombytes(np.ascontiguousarray(value, dtype=np.float64).tobytes())
+
+    def extend_named(self, named: Mapping[str, np.ndarray], count: int) -> None:
+        """Model channels of the ``count`` messages just extended (NaN where one lacks a name)."""
+        before = len(self.stamps) - count
+        for name, values in named.items():
+            column = self.named.get(name)
+            if column is None:
+                column = self.named[name] = array('d', [float('nan')] * before)
+            column.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+        for name, column in self.named.items():
+            if len(column) < before + count:
+                column.extend([float('nan')] * (before + count - len(column)))
 
 
 # -- topic resolution ----------------------------------------------------------------------------
@@ -384,6 +232,11 @@ def _static_tire_load(path: Path, custom: Mapping[str, str], namespace: str) -> 
 
 # -- the reader ----------------------------------------------------------------------------------
 
+#: ``progress(messages_read, messages_in_bag)``: how far a reader has got.
+Progress = Callable[[int, int], None]
+#: Messages between two progress calls of a per-message reader.
+PROGRESS_EVERY = 8192
+
 
 def read_run_bag(
     path: str | Path,
@@ -391,6 +244,8 @@ def read_run_bag(
     topics: Mapping[str, str] | None = None,
     gravity_m_s2: float | None = None,
     namespace: str | None = None,
+    bulk: bool = True,
+    progress: Progress | None = None,
 ) -> RunRecord:
     """Read a run from a rosbag2 bag (directory, or a bare ``.mcap``/``.db3`` file).
 
@@ -409,6 +264,12 @@ def read_run_bag(
     namespace : str, optional
         Namespace of the corner to read (``'front_left'``; ``'/'`` for the root). By default the
         topics are found by suffix, which needs the bag to hold one namespace.
+    bulk : bool
+        Decode the messages of a fixed layout in bulk (:mod:`~suspension_ros.bags.role_blocks`,
+        the same values); False: every message by itself (the reference the bulk decoder is
+        tested against).
+    progress : callable, optional
+        Called as ``progress(messages_read, messages_in_bag)`` now and then while reading.
 
     Returns
     -------
@@ -425,41 +286,65 @@ def read_run_bag(
         Missing or unreadable bag, a topic missing or of the wrong type, several namespaces and
         none chosen, a message that cannot be decoded, or no stamp shared by all topics.
     """
+    return read_run_bag_stamps(
+        path,
+        topics=topics,
+        gravity_m_s2=gravity_m_s2,
+        namespace=namespace,
+        bulk=bulk,
+        progress=progress,
+    )[0]
+
+
+def read_run_bag_stamps(
+    path: str | Path,
+    *,
+    topics: Mapping[str, str] | None = None,
+    gravity_m_s2: float | None = None,
+    namespace: str | None = None,
+    bulk: bool = True,
+    progress: Progress | None = None,
+) -> tuple[RunRecord, dict[str, np.ndarray]]:
+    """:func:`read_run_bag`, and each role's header stamps (int64 ns) in log order.
+
+    The stamps are those of every message read, duplicates and disorder included: what the
+    loss accounting counts (:class:`~suspension_ros.bags.loss.LossCounter`).
+    """
     path = Path(path)
     overrides = _normalise_overrides(path, topics)
     reader = open_bag(path)
     try:
-        return _read(path, reader, overrides, gravity_m_s2, namespace)
+        return _read(path, reader, overrides, gravity_m_s2, namespace, bulk, progress)
     finally:
         reader.close()
 
 
-def _messages(
-    path: Path, reader: AnyReader, connections: list[Any]
-) -> Iterator[tuple[Any, int, Any]]:
-    """``reader.messages(connections)``, damage in the storage turned into one-line BagErrors."""
-    count, last_ns = 0, None
-    iterator = reader.messages(connections=connections)
-    while True:
-        try:
-            item = next(iterator)
-        except StopIteration:
-            return
-        except Exception as exc:  # noqa: BLE001 - as in opening.open_bag
-            detail = ' '.join(str(exc).split()) or type(exc).__name__
-            after = (
-                f'after {count} messages (last logged at {last_ns} ns)'
-                if count
-                else 'at the first message'
-            )
-            raise BagError(
-                f'{path}: the storage file is damaged: reading stopped {after}: '
-                f'{type(exc).__name__}: {detail}; the messages after that point cannot be read '
-                '(re-copy the bag from where it was recorded)'
-            ) from None
-        count += 1
-        last_ns = item[1]
-        yield item
+def _read_per_message(
+    path: Path,
+    reader: AnyReader,
+    connections: list[Any],
+    role_of: Mapping[str, str],
+    columns: dict[str, _Columns],
+    progress: Progress | None,
+    total: int,
+) -> int:
+    """Fill ``columns`` decoding every message by itself; the number of padded messages."""
+    deserialize = functools.partial(deserialize_cdr_tolerant, reader.typestore)
+    padded = 0
+    for i, (connection, logtime_ns, rawdata) in enumerate(_messages(path, reader, connections)):
+        role = role_of[connection.topic]
+        message, was_padded, stamp_ns, values = decode_message(
+            path, deserialize, connection, logtime_ns, rawdata, role
+        )
+        padded += was_padded
+        columns[role].append(stamp_ns, values)
+        if role == 'actuator_state':
+            channels = actuator_named(message)
+            if channels:
+                columns[role].append_named(channels)
+        if progress is not None and i % PROGRESS_EVERY == PROGRESS_EVERY - 1:
+            progress(i + 1, total)
+    return padded
 
 
 def _read(
@@ -468,7 +353,9 @@ def _read(
     overrides: dict[str, str],
     gravity_m_s2: float | None,
     namespace: str | None,
-) -> RunRecord:
+    bulk: bool,
+    progress: Progress | None,
+) -> tuple[RunRecord, dict[str, np.ndarray]]:
     available = {name: info.msgtype for name, info in reader.topics.items()}
     resolved, ns = _resolve_topics(path, available, overrides, namespace)
     role_of = {topic: role for role, topic in resolved.items()}
@@ -484,21 +371,23 @@ def _read(
         gravity, gravity_source = STANDARD_GRAVITY_M_S2, 'standard'
 
     columns = {role: _Columns(ROLE_CHANNELS[role]) for role in ROLES}
-    # Deserialise with the bag's own definitions (AnyReader builds them from the bag, or from our
-    # typestore for a bag that embeds none).
-    deserialize = functools.partial(deserialize_cdr_tolerant, reader.typestore)
-    padded = 0
-    for connection, logtime_ns, rawdata in _messages(path, reader, connections):
-        role = role_of[connection.topic]
-        message, was_padded, stamp_ns, values = _decode(
-            path, deserialize, connection, logtime_ns, rawdata, role
-        )
-        padded += was_padded
-        columns[role].append(stamp_ns, values)
-        if role == 'actuator_state':
-            output = contract.actuator_from_fields(_joint_state_fields(message))
-            if output.channels:
-                columns[role].append_named(dict(output.channels))
+    total = int(sum(c.msgcount for c in connections))
+    if bulk:
+        # Deserialise with the bag's own definitions (AnyReader builds them from the bag, or from
+        # our typestore for a bag that embeds none) where a message is decoded one by one.
+        decoder = RoleBlockDecoder(path, reader.typestore, connections, role_of)
+        for raw in raw_blocks(path, reader, connections):
+            block = decoder.decode(raw)
+            for role in ROLES:
+                columns[role].extend(block.stamps_of(role), block.values[role])
+            columns['actuator_state'].extend_named(
+                block.named, block.values['actuator_state'].shape[0]
+            )
+            if progress is not None:
+                progress(raw.first_index + len(raw), total)
+        padded = decoder.padded_messages
+    else:
+        padded = _read_per_message(path, reader, connections, role_of, columns, progress, total)
 
     record, dropped, duplicates = _join(path, columns, resolved)
     # The contract defines the reading as a + g; remove the offset it adds for zero acceleration
@@ -520,7 +409,8 @@ def _read(
         record.extra['source'] = custom[CUSTOM_SOURCE]
     if CUSTOM_SCENARIO_YAML in custom:
         record.extra['scenario_yaml'] = custom[CUSTOM_SCENARIO_YAML]
-    return record
+    stamps = {role: np.frombuffer(columns[role].stamps, dtype=np.int64) for role in ROLES}
+    return record, stamps
 
 
 #: An exact join on stamps is used when it keeps at least this fraction of the plant states.
@@ -622,6 +512,8 @@ class RunBagStream:
         Messages on the loop topics (from the bag's metadata).
     padded_messages : int
         Messages read only with the tolerant CDR path so far.
+    bulk_messages : int
+        Messages of the last :meth:`blocks` pass decoded in bulk (at fixed offsets).
     """
 
     def __init__(
@@ -655,6 +547,7 @@ class RunBagStream:
         self._connections = [c for c in self._reader.connections if c.topic in self._role_of]
         self.message_count = int(sum(c.msgcount for c in self._connections))
         self.padded_messages = 0
+        self.bulk_messages = 0
 
     def __enter__(self) -> RunBagStream:
         return self
@@ -682,17 +575,41 @@ class RunBagStream:
             self.path, self._reader, self._connections
         ):
             role = self._role_of[connection.topic]
-            message, was_padded, stamp_ns, values = _decode(
+            message, was_padded, stamp_ns, values = decode_message(
                 self.path, deserialize, connection, logtime_ns, rawdata, role
             )
             self.padded_messages += was_padded
             if role == 'actuator_state':
                 # The flow channels that give air or oil consumed (NaN where the model has none).
-                named = dict(contract.actuator_from_fields(_joint_state_fields(message)).channels)
+                named = actuator_named(message)
                 values = values + tuple(
                     named.get(name, float('nan')) for name in STREAMED_FLOW_CHANNELS
                 )
             yield role, stamp_ns, values
+
+    def blocks(self, *, chunked: bool = True) -> Iterator[RoleBlock]:
+        """The same messages as :meth:`messages`, decoded a block at a time.
+
+        Fixed-layout messages are read in bulk (:class:`~suspension_ros.bags.role_blocks.
+        RoleBlockDecoder`), the rest one by one; :attr:`RoleBlock.values` of ``actuator_state``
+        holds force and demand, :attr:`RoleBlock.named` the actuator's own channels. Each call
+        starts from the bag's beginning; ``chunked`` as for
+        :func:`~suspension_ros.bags.raw_blocks.raw_blocks`.
+
+        Raises
+        ------
+        BagError
+            As :meth:`messages`, for the first such message in log order.
+        """
+        decoder = RoleBlockDecoder(
+            self.path, self._reader.typestore, self._connections, self._role_of
+        )
+        base = self.padded_messages
+        for raw in raw_blocks(self.path, self._reader, self._connections, chunked=chunked):
+            block = decoder.decode(raw)
+            self.padded_messages = base + decoder.padded_messages
+            self.bulk_messages = decoder.bulk_messages
+            yield block
 
     def stamps(self) -> Iterator[tuple[str, int]]:
         """Yield ``(role, header stamp in ns)`` per message, in log order, without deserialising.

@@ -16,10 +16,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from suspension_ros import contract
+from suspension_ros.bags import fixed_layout as fl
 from suspension_ros.bags.errors import BagError
 from suspension_ros.bags.opening import open_bag
-from suspension_ros.bags.reader import _messages, deserialize_cdr_tolerant
+from suspension_ros.bags.raw_blocks import raw_blocks, raw_messages
+from suspension_ros.bags.roles import deserialize_cdr_tolerant
 from suspension_ros.bags.vehicle_writer import corner_namespace
 from suspension_ros.bags.writer import absolute_topic_name
 from suspension_ros.core import names, units
@@ -165,6 +169,14 @@ def _body_values(message: Any) -> tuple[float, ...]:
     return tuple(getattr(body, name) for name in BODY_CHANNELS)
 
 
+def _body_plan(layout: fl.FixedLayout, probe: Any) -> fl.Columns | None:
+    """Where the body channels sit in ``layout``; None: an entry is missing (one by one, then)."""
+    try:
+        return fl.Columns.of(layout, _body_values(probe))
+    except (KeyError, IndexError):
+        return None
+
+
 class BodyStateStream:
     """A vehicle bag's ``body/state`` opened for streaming; a context manager.
 
@@ -216,6 +228,31 @@ class BodyStateStream:
         """Close the bag (idempotent)."""
         self._reader.close()
 
+    def _decode(
+        self, deserialize: Any, connection: Any, logtime_ns: int, rawdata: Any
+    ) -> tuple[int, tuple[float, ...]]:
+        """(header stamp ns, values of BODY_CHANNELS) of one message, decoded by itself."""
+        try:
+            message, padded = deserialize(rawdata, connection.msgtype)
+        except Exception as exc:  # noqa: BLE001 - as the quarter-car reader's decode_message
+            detail = ' '.join(str(exc).split()) or type(exc).__name__
+            raise BagError(
+                f'{self.path}: topic {self.topic}: message logged at {logtime_ns} ns cannot '
+                f'be decoded as {connection.msgtype} (damaged or of another type): {detail}'
+            ) from None
+        self.padded_messages += padded
+        stamp_ns = units.stamp_ns(message.header.stamp.sec, message.header.stamp.nanosec)
+        try:
+            values = _body_values(message)
+        except (KeyError, IndexError) as exc:
+            detail = exc.args[0] if isinstance(exc, KeyError) else 'arrays shorter than names'
+            raise BagError(
+                f'{self.path}: topic {self.topic}: message stamped {stamp_ns} ns does not '
+                f'follow the contract of {names.BODY_STATE.name} (entries '
+                f'{", ".join(contract.BODY_STATE_ENTRIES)}): {detail}'
+            ) from None
+        return stamp_ns, values
+
     def messages(self) -> Iterator[tuple[int, tuple[float, ...]]]:
         """Yield ``(header stamp ns, values of BODY_CHANNELS)`` per message, in log order.
 
@@ -225,26 +262,35 @@ class BodyStateStream:
             A message that cannot be decoded, or lacks an entry of the contract.
         """
         deserialize = functools.partial(deserialize_cdr_tolerant, self._reader.typestore)
-        for connection, logtime_ns, rawdata in _messages(
+        for connection, logtime_ns, rawdata in raw_messages(
             self.path, self._reader, self._connections
         ):
-            try:
-                message, padded = deserialize(rawdata, connection.msgtype)
-            except Exception as exc:  # noqa: BLE001 - as the quarter-car reader's _decode
-                detail = ' '.join(str(exc).split()) or type(exc).__name__
-                raise BagError(
-                    f'{self.path}: topic {self.topic}: message logged at {logtime_ns} ns cannot '
-                    f'be decoded as {connection.msgtype} (damaged or of another type): {detail}'
-                ) from None
-            self.padded_messages += padded
-            stamp_ns = units.stamp_ns(message.header.stamp.sec, message.header.stamp.nanosec)
-            try:
-                values = _body_values(message)
-            except (KeyError, IndexError) as exc:
-                detail = exc.args[0] if isinstance(exc, KeyError) else 'arrays shorter than names'
-                raise BagError(
-                    f'{self.path}: topic {self.topic}: message stamped {stamp_ns} ns does not '
-                    f'follow the contract of {names.BODY_STATE.name} (entries '
-                    f'{", ".join(contract.BODY_STATE_ENTRIES)}): {detail}'
-                ) from None
-            yield stamp_ns, values
+            yield self._decode(deserialize, connection, logtime_ns, rawdata)
+
+    def blocks(self, *, chunked: bool = True) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+        """The messages of :meth:`messages` a block at a time: stamps (n,), values (n, 9).
+
+        Fixed-layout messages are read in bulk (:mod:`~suspension_ros.bags.fixed_layout`, where
+        the body's entries sit learnt from ``body_state_from_fields`` itself), the rest one by
+        one as :meth:`messages` reads them, with its errors.
+        """
+        deserialize = functools.partial(deserialize_cdr_tolerant, self._reader.typestore)
+        caches = [fl.LayoutCache(c.msgtype, _body_plan) for c in self._connections]
+        for raw in raw_blocks(self.path, self._reader, self._connections, chunked=chunked):
+            stamps = np.zeros(len(raw), dtype=np.int64)
+            values = np.empty((len(raw), len(BODY_CHANNELS)))
+            rest = []
+            for k in np.unique(raw.connection).tolist():
+                where = np.flatnonzero(raw.connection == k)
+                found, left = caches[k].split(raw.buf, raw.start[where], raw.size[where])
+                for columns, hit in found:
+                    starts = raw.start[where[hit]]
+                    stamps[where[hit]] = fl.stamps(raw.buf, starts)
+                    values[where[hit]] = columns.read(raw.buf, starts)
+                rest.append(where[left])
+            for i in np.sort(np.concatenate(rest)).tolist():
+                connection = self._connections[int(raw.connection[i])]
+                stamps[i], values[i] = self._decode(
+                    deserialize, connection, int(raw.log_ns[i]), raw.data(i)
+                )
+            yield stamps, values
