@@ -377,7 +377,7 @@ def _analyze(
 ) -> BagAnalysis:
     """:func:`analyze_bag_streaming`, the blocks or the messages one by one (``bulk``)."""
     with RunBagStream(path, topics=topics, namespace=namespace) as stream:
-        mode, period_ns = probe_join(stream)
+        mode, period_ns = probe_join(stream, bulk=bulk)
         if period_ns <= 0:
             raise SuspensionError(
                 f'{path}: the plant-state stamps do not advance (period {period_ns} ns)'

@@ -28,7 +28,7 @@ from suspension_ros.bags.errors import BagError
 from suspension_ros.bags.opening import open_bag
 from suspension_ros.bags.raw_blocks import raw_blocks
 from suspension_ros.bags.raw_blocks import raw_messages as _messages
-from suspension_ros.bags.role_blocks import RoleBlock, RoleBlockDecoder
+from suspension_ros.bags.role_blocks import ROLE_ORDER, RoleBlock, RoleBlockDecoder
 from suspension_ros.bags.roles import (
     CHANNEL_FIELDS,
     ROLE_CHANNELS,
@@ -641,20 +641,43 @@ class RunBagStream:
 JOIN_PROBE_MESSAGES = 5000
 
 
-def probe_join(stream: RunBagStream, probe_messages: int = JOIN_PROBE_MESSAGES) -> tuple[str, int]:
+def _first_stamps(stream: RunBagStream, count: int, bulk: bool) -> Iterator[tuple[str, int]]:
+    """(role, header stamp ns) of the bag's first ``count`` messages, in log order."""
+    if not bulk:
+        for i, (role, stamp_ns, _) in enumerate(stream.messages()):
+            if i >= count:
+                return
+            yield role, stamp_ns
+        return
+    # Count padded messages as the loop over messages() above does: the probe's, and the one
+    # message it decodes before it stops (not the rest of the blocks).
+    done, padded = 0, stream.padded_messages
+    for block in stream.blocks():
+        padded += int(np.count_nonzero(block.padded[: count + 1 - done]))
+        stream.padded_messages = padded
+        take = min(len(block), count - done)
+        for r, stamp_ns in zip(block.role[:take].tolist(), block.stamps[:take].tolist()):
+            yield ROLE_ORDER[r], stamp_ns
+        done += len(block)
+        if done > count:
+            return
+
+
+def probe_join(
+    stream: RunBagStream, probe_messages: int = JOIN_PROBE_MESSAGES, *, bulk: bool = False
+) -> tuple[str, int]:
     """Join mode (``'exact'`` or ``'hold'``) and sample period (ns) from the bag's first messages.
 
     Same rule as :func:`read_run_bag` on the whole bag: exact when the stamps shared by every
     topic cover at least ``EXACT_JOIN_MIN_FRACTION`` of the plant states; here judged on the
     plant states of the first ``probe_messages`` messages that every topic has had time to
     answer (the last 10 % of the probe is left out). The period (1 ns resolution) is the median
-    step of the plant-state stamps in lock-step, their mean step in real time.
+    step of the plant-state stamps in lock-step, their mean step in real time. ``bulk``: the
+    messages are read in blocks (:meth:`RunBagStream.blocks`), the same stamps.
     """
     seen: dict[str, set[int]] = {role: set() for role in ROLES}
     plant: list[int] = []
-    for i, (role, stamp_ns, _) in enumerate(stream.messages()):
-        if i >= probe_messages:
-            break
+    for role, stamp_ns in _first_stamps(stream, probe_messages, bulk):
         seen[role].add(stamp_ns)
         if role == 'plant_state':
             plant.append(stamp_ns)

@@ -61,6 +61,8 @@ class RoleBlock:
     named : dict of str to ndarray
         The actuator's own channels (``mass_flow_kg_s`` ...) -> value per actuator message, NaN
         where a message lacks it; in the order the names first appear.
+    padded : ndarray of bool, shape (n,)
+        Each message read only with the tolerant CDR path (rclpy's trailing padding).
     """
 
     first_index: int
@@ -68,6 +70,7 @@ class RoleBlock:
     stamps: np.ndarray
     values: dict[str, np.ndarray]
     named: dict[str, np.ndarray]
+    padded: np.ndarray
 
     def __len__(self) -> int:
         return int(self.role.size)
@@ -158,6 +161,7 @@ class RoleBlockDecoder:
         n = len(raw)
         role = self._role_index[raw.connection]
         stamps = np.zeros(n, dtype=np.int64)
+        padded_at = np.zeros(n, dtype=bool)
         rank = np.zeros(n, dtype=np.int64)  # each message's row among its role's
         values: dict[str, np.ndarray] = {}
         for i, name in enumerate(ROLE_ORDER):
@@ -202,10 +206,12 @@ class RoleBlockDecoder:
                 self._roles[k],
             )
             self.padded_messages += padded
+            padded_at[i] = padded
             stamps[i] = stamp_ns
             values[self._roles[k]][rank[i]] = row
             if self._roles[k] == ACTUATOR:
                 for j, (name, value) in enumerate(actuator_named(message).items()):
                     add_named(name, np.asarray([rank[i]]), np.asarray([value]), (i, j))
         order = sorted(named, key=lambda name: first_seen[name])
-        return RoleBlock(raw.first_index, role, stamps, values, {m: named[m] for m in order})
+        named = {m: named[m] for m in order}
+        return RoleBlock(raw.first_index, role, stamps, values, named, padded_at)

@@ -32,6 +32,10 @@ Exit status: 0 on success, 1 with ``--strict`` when a lock-step bag lost, duplic
 any message, 2 on a user error (missing, damaged or unreadable bag, topic missing, bad arguments)
 and with ``--strict`` when a bag holds NaN or infinite samples; the error is one line on stderr.
 
+While a quarter-car bag is read, a progress bar (messages read / total, rate) is drawn on
+stderr when stderr is a terminal (:class:`~suspension_ros.cli.progress.ProgressBar`; never in a
+pipe or a file, nor with ``--no-progress``).
+
 Non-finite samples (NaN, +-inf) are reported per topic and field (count, kinds, first time) as
 notes on stderr, and the rows holding one are left out of the metrics, as rows with a lost
 message are; ``info['nonfinite_rows']`` counts them. A bag with no finite row is an error.
@@ -63,6 +67,7 @@ from suspension_ros.cli.analyze_vehicle_output import (
     vehicle_report,
 )
 from suspension_ros.cli.failure import fail
+from suspension_ros.cli.progress import ProgressBar
 from suspension_ros.core.errors import SuspensionError
 from suspension_ros.metrics.comparison import improvements
 
@@ -191,6 +196,12 @@ def build_parser() -> argparse.ArgumentParser:
         help='bounded-memory streaming analysis: auto (bags over '
         f'{STREAM_THRESHOLD_MESSAGES} messages), always, never',
     )
+    parser.add_argument(
+        '--no-progress',
+        action='store_true',
+        help='no progress bar while a bag is read (it is drawn on stderr only when stderr is a '
+        'terminal)',
+    )
     return parser
 
 
@@ -272,14 +283,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     analyses: dict[str, BagAnalysis] = {}
     try:
         for bag in bags:
-            analysis = analyze_bag(
-                bag,
-                topics=topics,
-                namespace=args.namespace,
-                weighting=args.weighting,
-                clearances=clearances,  # type: ignore[arg-type]
-                streaming=args.streaming,
-            )
+            with ProgressBar(sys.stderr, bag, enabled=not args.no_progress) as bar:
+                analysis = analyze_bag(
+                    bag,
+                    topics=topics,
+                    namespace=args.namespace,
+                    weighting=args.weighting,
+                    clearances=clearances,  # type: ignore[arg-type]
+                    streaming=args.streaming,
+                    progress=bar,
+                )
             if args.strict and analysis.nonfinite:
                 first = analysis.nonfinite[0]
                 more = (

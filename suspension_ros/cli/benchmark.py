@@ -60,6 +60,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from suspension_ros.benchmarking import analysis_throughput
 from suspension_ros.benchmarking.analysis import (
     LOOP_NODES,
     analyze_lock_step,
@@ -670,6 +671,12 @@ def build_parser() -> argparse.ArgumentParser:
         '--markdown apply',
     )
     p.add_argument(
+        '--analysis',
+        action='store_true',
+        help='instead: how fast a long quarter-car bag is analysed, beside rosbags alone '
+        '(its own options: suspension-benchmark --analysis --help)',
+    )
+    p.add_argument(
         '--time-step',
         type=float,
         default=0.001,
@@ -806,6 +813,9 @@ def scenarios(scenario: Path | None, vehicle: Path | bool | None) -> tuple[Path,
 
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark (or report a saved one); 0, or 1 with problems, or 2 for bad usage."""
+    given = sys.argv[1:] if argv is None else list(argv)
+    if '--analysis' in given:  # docs/benchmark.md, "Bag analysis throughput"
+        return analysis_throughput.main([a for a in given if a != '--analysis'])
     args = build_parser().parse_args(argv)
     if args.from_results is not None:
         try:
