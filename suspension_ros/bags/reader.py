@@ -344,6 +344,8 @@ def _read_per_message(
                 columns[role].append_named(channels)
         if progress is not None and i % PROGRESS_EVERY == PROGRESS_EVERY - 1:
             progress(i + 1, total)
+    if progress is not None:
+        progress(total, total)
     return padded
 
 
