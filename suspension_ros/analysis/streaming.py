@@ -4,7 +4,8 @@ The accumulators of :func:`~suspension_ros.metrics.ride.full_metrics` (ISO 2631 
 holding, actuator, Welch sums) are fed chunk by chunk; the transient metrics are computed on a
 bounded window around the road event (:class:`TransientWindow`). Every rule that is not an
 accumulation (the minimum length, the flow channel, the spectral entries, the entry keys) is
-full_metrics' own function.
+full_metrics' own function. The bag is read in blocks and decoded in bulk where its layout is
+fixed (``bulk``, the default; the rows and chunks of the per-message path, so its numbers).
 """
 
 from __future__ import annotations

@@ -54,6 +54,8 @@ class RawBlock:
         Where each message's bytes are in ``buf``, and how many.
     first_index : int
         How many messages of the bag (on those connections) came before this block.
+    chunked : bool
+        Whether the block is an MCAP chunk read by the chunk reader (else rosbags read it).
     """
 
     buf: np.ndarray
@@ -62,6 +64,7 @@ class RawBlock:
     start: np.ndarray
     size: np.ndarray
     first_index: int
+    chunked: bool = False
 
     def __len__(self) -> int:
         return int(self.start.size)
@@ -140,6 +143,19 @@ def _mcap_blocks(file: Path, connections: Sequence[Any]) -> Iterator[RawBlock]:
     f, summary = mcap_chunks.open_summary(file)
     with f:
         index_of = _channel_connections(summary, connections)
+        # Each connection gets the messages rosbags counts for it (a channel matched otherwise
+        # than rosbags matches it, a schemaless one, would show here).
+        for k, conn in enumerate(connections):
+            indexed = sum(
+                chunk.channel_counts.get(cid, 0)
+                for chunk in summary.chunks
+                for cid, j in index_of.items()
+                if j == k
+            )
+            if indexed != conn.msgcount:
+                raise mcap_chunks.McapChunkError(
+                    f'{conn.topic}: {indexed} messages indexed, the reader counts {conn.msgcount}'
+                )
         chunks = mcap_chunks.sequential_chunks(summary.chunks, set(index_of))
         lookup = np.full(max(summary.channels, default=0) + 1, -1, dtype=np.int64)
         for cid, k in index_of.items():
@@ -150,7 +166,7 @@ def _mcap_blocks(file: Path, connections: Sequence[Any]) -> Iterator[RawBlock]:
             if msgs.start.size == 0:
                 continue
             yield RawBlock(
-                msgs.buf, lookup[msgs.channel], msgs.log_time, msgs.start, msgs.size, done
+                msgs.buf, lookup[msgs.channel], msgs.log_time, msgs.start, msgs.size, done, True
             )
             done += int(msgs.start.size)
 

@@ -2,7 +2,10 @@
 
 The reader finds the loop topics of :mod:`suspension_ros.contract` (in a namespace if the bag was
 recorded per corner), decodes each message through the contract's field functions, and joins the
-topics into rows.
+topics into rows. By default the messages are read a block at a time and those of a fixed layout
+decoded in bulk (:mod:`~suspension_ros.bags.raw_blocks`, :mod:`~suspension_ros.bags.role_blocks`,
+:mod:`~suspension_ros.bags.block_join`: the same values, rows and counts); ``bulk=False`` decodes
+and joins every message by itself, the reference those are tested against.
 
 A lock-step bag (every message of step k carries t_k exactly) is joined on the stamps: row k holds
 what every topic published for the step stamped t_k; rows where a topic has no message are

@@ -4,8 +4,8 @@ A vehicle bag (``docs/full_car.md``) has ``<ns>/body/state`` (sensor_msgs/JointS
 pitch, roll) and, per corner, the quarter car's loop topics in ``<ns>/<corner>/``, ``<ns>`` the
 vehicle's namespace (root by default). :func:`find_vehicle` recognises one from the bag's topic
 list; each corner is then read with the quarter-car reader in its namespace
-(:mod:`~suspension_ros.bags.reader`), and the body with :class:`BodyStateStream`, one message at
-a time (bounded memory).
+(:mod:`~suspension_ros.bags.reader`), and the body with :class:`BodyStateStream`, a message or a
+block of messages at a time (bounded memory).
 """
 
 from __future__ import annotations

@@ -1,8 +1,10 @@
 """``suspension-benchmark --analysis``: how fast a long quarter-car bag is analysed, as ratios.
 
 One invocation writes a bag of ``--duration`` seconds (or takes ``--bag``) and measures, each
-in a child process of its own so that its peak memory is its own (``ru_maxrss`` from
-``os.wait4``):
+in a child process of its own so that its peak memory is its own (the child's ``VmHWM``, its
+peak resident set: Linux carries a parent's peak into a child's ``ru_maxrss`` across fork and
+exec, so ``ru_maxrss`` of a child forked by the parent that wrote the bag reads the parent's
+500 MB; ``ru_maxrss`` is used where ``/proc`` is missing):
 
 - ``rosbags read + deserialise``: the reference, ``AnyReader.messages()`` and
   ``deserialize_cdr`` of every loop message, nothing else;
@@ -200,8 +202,20 @@ def child_main(mode: str, bag: Path) -> int:
     started = time.perf_counter()
     result = _run_rosbags(bag) if mode == REFERENCE else _run_analysis(bag, mode == 'bulk')
     result['seconds'] = time.perf_counter() - started
+    result['peak_rss_mb'] = _peak_rss_mb()
     print(json.dumps(_json_safe(result)))
     return 0
+
+
+def _peak_rss_mb() -> float | None:
+    """This process's peak resident set (``VmHWM`` of /proc/self/status), MB; None without it."""
+    try:
+        for line in Path('/proc/self/status').read_text().splitlines():
+            if line.startswith('VmHWM:'):
+                return int(line.split()[1]) / 1024.0  # kB
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
 
 
 def _json_safe(x: Any) -> Any:
@@ -231,7 +245,7 @@ class Measurement:
 
 
 def measure(mode: str, bag: Path) -> Measurement:
-    """Run ``mode`` on ``bag`` in a child process; its time and peak resident memory.
+    """Run ``mode`` on ``bag`` in a child process; its time and peak resident memory (module doc).
 
     Raises
     ------
@@ -258,11 +272,12 @@ def measure(mode: str, bag: Path) -> Measurement:
             f'{MODES[mode]} on {bag} failed (exit {child.returncode}): {errors.strip()[-2000:]}'
         )
     result = json.loads(text.strip().splitlines()[-1])
+    peak = result.get('peak_rss_mb')
     return Measurement(
         mode,
         int(result['messages']),
         float(result['seconds']),
-        usage.ru_maxrss / 1024.0,  # KiB on Linux
+        float(peak) if peak is not None else usage.ru_maxrss / 1024.0,  # KiB on Linux
         result,
     )
 

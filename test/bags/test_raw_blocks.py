@@ -37,8 +37,11 @@ def run_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return write_run_bag(path, simulate(scenario), gravity_m_s2=scenario.plant.gravity_m_s2)
 
 
-def _compare(path: Path, topics: set[str] | None = None) -> list:
-    """Both readings of the bag's messages (on ``topics``); asserts they are equal."""
+def _compare(path: Path, topics: set[str] | None = None, chunked: bool = True) -> list:
+    """Both readings of the bag's messages (on ``topics``); asserts they are equal.
+
+    ``chunked``: whether the chunk reader should have read every block.
+    """
     reader = open_bag(path)
     try:
         connections = [c for c in reader.connections if topics is None or c.topic in topics]
@@ -49,6 +52,7 @@ def _compare(path: Path, topics: set[str] | None = None) -> list:
         got = []
         for block in raw_blocks(path, reader, connections):
             assert block.first_index == len(got)
+            assert block.chunked == chunked
             got += [
                 (int(block.connection[i]), int(block.log_ns[i]), block.data(i))
                 for i in range(len(block))
@@ -86,7 +90,7 @@ def test_sqlite3_bag_reads_through_rosbags_in_batches(tmp_path: Path) -> None:
     bag = write_run_bag(
         tmp_path / 'db', simulate(scenario), gravity_m_s2=9.80665, storage='sqlite3'
     )
-    assert len(_compare(bag)) == 2500
+    assert len(_compare(bag, chunked=False)) == 2500
 
 
 def _writer(path: Path, compress: bool = False) -> Writer:
@@ -142,7 +146,7 @@ def test_chunks_overlapping_in_time_are_left_to_rosbags(tmp_path: Path) -> None:
     f.close()
     with pytest.raises(mc.McapChunkError, match='overlap'):
         mc.sequential_chunks(summary.chunks, set(summary.channels))
-    got = _compare(tmp_path / 'overlap')  # rosbags' heap merge, through the fallback
+    got = _compare(tmp_path / 'overlap', chunked=False)  # rosbags' heap merge
     times = [t for _, t, _ in got]
     assert len(times) == 24_000 and times == sorted(times)
 
