@@ -287,6 +287,10 @@ def test_graph_bag_analyses_like_the_offline_run(tmp_path: Path) -> None:
         _same(offline, metrics, rel=1e-9)  # body acceleration: (a + g) - g round-off only
         assert analysis.info['lockstep'] is True
         assert not has_loss(analysis.loss)
+        # The recorder's bag (its chunks, its arrival order) in bulk and message by message.
+        per_message = analyze_bag(run.bag, streaming=streaming, bulk=False)
+        _same(per_message.metrics, analysis.metrics, rel=1e-12)
+        assert per_message.loss == analysis.loss and per_message.notes == analysis.notes
     assert main([str(run.bag), '--strict']) == 0
 
 
