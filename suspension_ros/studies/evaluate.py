@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from suspension_ros.core.batch import simulate_batch_outcomes
+from suspension_ros.core.batch.errors import VariantDivergenceError
 from suspension_ros.core.closed_loop import simulate
 from suspension_ros.core.errors import SuspensionError
 from suspension_ros.core.run_record import RunRecord
@@ -92,11 +94,19 @@ def simulate_variants(
 ) -> list[RunRecord | Exception]:
     """Run every scenario offline: its record, or the error that stopped it, in order.
 
-    The one place a study simulates. It runs :func:`~suspension_ros.core.closed_loop.simulate`
-    per scenario; a batch simulator with the same records (``simulate_batch(scenarios,
-    duration_s)``, vectorised over the scenarios) replaces this loop by that one call, keeping
-    this loop as the fallback that finds the variant that diverged when the batch raises.
+    The one place a study simulates: :func:`~suspension_ros.core.batch.simulate_batch_outcomes`,
+    vectorised over the variants (records equal to ``simulate``'s to round-off; docs/batch.md),
+    where a failing variant gives its own error in its place. An error the batch does not
+    attribute to one variant sends the chunk through ``simulate`` one by one, so that the
+    variant that caused it fails alone.
     """
+    try:
+        outcomes = simulate_batch_outcomes(scenarios, duration_s)
+    except Exception:  # noqa: BLE001 - found again below, variant by variant
+        pass
+    else:
+        # A row names its scenario, not its place in a chunk: simulate's own error.
+        return [o.cause if isinstance(o, VariantDivergenceError) else o for o in outcomes]
     out: list[RunRecord | Exception] = []
     for scenario in scenarios:
         try:

@@ -4,11 +4,10 @@
 parameters), builds the S variants of every road, runs them and returns, for each vector and
 road, the run's metrics (:class:`Outcome`). Runs are grouped per road, since the variants of one
 road differ only in their parameters: each group goes to :func:`run_records` in one call, the
-single place where the loop is run. It calls
-:func:`~suspension_ros.core.closed_loop.simulate` once per scenario today; a batch simulator
-vectorised over variants replaces that line, and nothing else changes. With ``workers`` > 1 each
-road's group is split into one chunk per worker process, each chunk again one
-:func:`run_records` call.
+single place where the loop is run: the batch simulator
+(:func:`~suspension_ros.core.batch.simulate_batch`), vectorised over the variants. With
+``workers`` > 1 each road's group is split into one chunk per worker process, each chunk again
+one :func:`run_records` call.
 
 The metrics are :func:`~suspension_ros.metrics.ride.full_metrics` of the record (the registry's
 keys), after the first ``settle_s`` seconds are left out, with the plant's bump stop clearances
@@ -30,7 +29,7 @@ from types import TracebackType
 
 import numpy as np
 
-from suspension_ros.core.closed_loop import simulate
+from suspension_ros.core.batch import simulate_batch
 from suspension_ros.core.errors import SuspensionError
 from suspension_ros.core.run_record import CHANNELS, RunRecord
 from suspension_ros.core.scenario import Scenario
@@ -81,8 +80,9 @@ class EvaluatedPoint:
 def run_records(scenarios: Sequence[Scenario], duration_s: float | None) -> list[RunRecord]:
     """Run every scenario of one road's batch; one record each, in order.
 
-    The one call a batch simulator, same signature and same records, vectorised over the
-    variants, replaces. ``duration_s`` None: each scenario's own.
+    The batch simulator (:func:`~suspension_ros.core.batch.simulate_batch`), vectorised over
+    the variants, records equal to ``simulate``'s to round-off (docs/batch.md). ``duration_s``
+    None: each scenario's own.
 
     Raises
     ------
@@ -90,7 +90,7 @@ def run_records(scenarios: Sequence[Scenario], duration_s: float | None) -> list
         A run diverged (:class:`~suspension_ros.core.closed_loop.DivergenceError`) or a scenario
         cannot run.
     """
-    return [simulate(s, duration_s) for s in scenarios]
+    return simulate_batch(scenarios, duration_s)
 
 
 def tail_record(record: RunRecord, start_s: float) -> RunRecord:

@@ -18,6 +18,9 @@ from suspension_ros.core.scenario import load_scenario
 from suspension_ros.metrics.ride import full_metrics
 from suspension_ros.node_params import NODE_PARAMS
 
+#: The batch simulator's records equal simulate's to round-off, not bit for bit (docs/batch.md).
+ROUND_OFF = 1e-10
+
 ROOT = Path(__file__).resolve().parents[2]
 BUMP = ROOT / 'config' / 'quarter_car_bump.yaml'
 POTHOLE = ROOT / 'config' / 'pothole.yaml'
@@ -106,7 +109,7 @@ def test_two_parameter_grid_on_two_roads(
     )
     want = full_metrics(simulate(scenario))
     for key in ('wk_rms_m_s2', 'dynamic_tire_load_ratio', 'max_suspension_travel_m'):
-        assert float(rows[9][key]) == want[key], key
+        assert float(rows[9][key]) == pytest.approx(want[key], rel=ROUND_OFF), key
     for name in (CARPET_NAME, TRADEOFF_NAME):
         assert (out / name).read_bytes()[:8] == PNG
     definition = json.loads((out / JSON_NAME).read_text())

@@ -14,6 +14,9 @@ from suspension_ros.core.scenario import load_scenario
 from suspension_ros.metrics.ride import full_metrics
 from suspension_ros.node_params import NODE_PARAMS
 
+#: The batch simulator's records equal simulate's to round-off, not bit for bit (docs/batch.md).
+ROUND_OFF = 1e-10
+
 ROOT = Path(__file__).resolve().parents[2]
 BUMP = ROOT / 'config' / 'quarter_car_bump.yaml'
 GAIN = '--param=controller:skyhook_gain_n_s_per_m=0:6000'
@@ -172,7 +175,9 @@ def test_the_passive_reference_takes_its_own_overrides(capsys: pytest.CaptureFix
         ],
     )
     want = full_metrics(simulate(passive))['wk_rms_m_s2']
-    assert doc['runs']['passive']['per_road']['quarter_car_bump.yaml']['wk_rms_m_s2'] == want
+    assert doc['runs']['passive']['per_road']['quarter_car_bump.yaml'][
+        'wk_rms_m_s2'
+    ] == pytest.approx(want, rel=ROUND_OFF)
     # The start keeps the scenario's damper.
     start = doc['runs']['start']['per_road']['quarter_car_bump.yaml']['wk_rms_m_s2']
     assert start != want

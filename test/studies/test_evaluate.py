@@ -18,6 +18,9 @@ from suspension_ros.studies.evaluate import (
 )
 from suspension_ros.studies.metric_set import DEFAULT_METRICS
 
+#: The batch simulator's records equal simulate's to round-off, not bit for bit (docs/batch.md).
+ROUND_OFF = 1e-10
+
 CONFIG = str(Path(__file__).resolve().parents[2] / 'config' / 'quarter_car_bump.yaml')
 #: The bump starts at 0.1 s, so that a 0.8 s run sees it; the tire never leaves the road, so a
 #: stiff tire makes the loop unstable (RK4 at dt = 1 ms: the 563 Hz tire mode of 1e9 N/m).
@@ -47,7 +50,7 @@ def test_metrics_equal_simulate_and_full_metrics_and_failures_stay_alone() -> No
         present = [k for k in DEFAULT_METRICS if k in want]
         assert list(outcome.metrics) == present
         for key in present:
-            assert outcome.metrics[key] == want[key], key
+            assert outcome.metrics[key] == pytest.approx(want[key], rel=ROUND_OFF), key
             assert type(outcome.metrics[key]) is float
         assert outcome.error == ''
     # The skyhook pushes; the passive variant's actuator does not.

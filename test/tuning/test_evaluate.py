@@ -18,6 +18,9 @@ from suspension_ros.tuning.evaluate import Evaluator, run_outcomes, tail_record
 from suspension_ros.tuning.problem import TuningProblem
 from suspension_ros.tuning.specs import parse_tuned_param
 
+#: The batch simulator's records equal simulate's to round-off, not bit for bit (docs/batch.md).
+ROUND_OFF = 1e-10
+
 CONFIG = Path(__file__).resolve().parents[2] / 'config'
 BUMP = CONFIG / 'quarter_car_bump.yaml'
 SKYHOOK = ('controller:type:=skyhook', 'duration_s:=1.5')
@@ -58,8 +61,12 @@ def test_a_population_gives_the_metrics_of_each_variant_on_each_road(tmp_path: P
             )
             want = full_metrics(simulate(scenario))
             assert outcome.error is None and outcome.metrics is not None
-            assert outcome.metrics['wk_rms_m_s2'] == want['wk_rms_m_s2']
-            assert outcome.metrics['max_suspension_travel_m'] == want['max_suspension_travel_m']
+            assert outcome.metrics['wk_rms_m_s2'] == pytest.approx(
+                want['wk_rms_m_s2'], rel=ROUND_OFF
+            )
+            assert outcome.metrics['max_suspension_travel_m'] == pytest.approx(
+                want['max_suspension_travel_m'], rel=ROUND_OFF
+            )
             assert 'comfort_category' not in outcome.metrics  # text, not a number
     # Different variants, different runs.
     assert outcomes[0][0].value('wk_rms_m_s2') != outcomes[1][0].value('wk_rms_m_s2')
@@ -139,7 +146,8 @@ def test_a_batch_that_raises_is_run_one_by_one(monkeypatch: pytest.MonkeyPatch) 
     outcomes = run_outcomes(scenarios, None, 0.0)
     assert [o.error for o in outcomes] == [None, None]
     for outcome, scenario in zip(outcomes, scenarios):
-        assert outcome.value('wk_rms_m_s2') == full_metrics(simulate(scenario))['wk_rms_m_s2']
+        want = full_metrics(simulate(scenario))['wk_rms_m_s2']
+        assert outcome.value('wk_rms_m_s2') == pytest.approx(want, rel=ROUND_OFF)
 
 
 def test_tail_record_leaves_the_start_out() -> None:
@@ -165,4 +173,6 @@ def test_settle_changes_the_metrics_as_the_tail_does() -> None:
     )
     want = full_metrics(tail_record(simulate(scenario), 1.2))
     assert row[0].metrics is not None
-    assert row[0].metrics['peak_body_acceleration_m_s2'] == want['peak_body_acceleration_m_s2']
+    assert row[0].metrics['peak_body_acceleration_m_s2'] == pytest.approx(
+        want['peak_body_acceleration_m_s2'], rel=ROUND_OFF
+    )
