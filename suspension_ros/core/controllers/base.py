@@ -49,6 +49,28 @@ class StateFeedback(Protocol):
     def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float: ...
 
 
+class StateFeedbackLaw:
+    """Base of the :class:`StateFeedback` laws: :meth:`command` is ``state_feedback`` of step k.
+
+    A subclass defines ``state_feedback``; one that reads the road height sets
+    ``reads_road_height``. The others get 0.0 for it: a node that does not subscribe to the
+    road (a law's ``measurements`` without ``'road'``) has no road sample to give.
+    """
+
+    reads_road_height = False
+
+    def command(self, dt_s: float, measured: ControllerInput) -> float:
+        """Demanded force, N: ``state_feedback`` of the measured state (and road height)."""
+        s = measured.state
+        return self.state_feedback(  # type: ignore[attr-defined]
+            s.sprung_position_m,
+            s.sprung_velocity_m_s,
+            s.unsprung_position_m,
+            s.unsprung_velocity_m_s,
+            measured.road.height_m if self.reads_road_height else 0.0,
+        )
+
+
 def measurements_of(law: Controller) -> frozenset[str]:
     """The measurements ``law`` reads besides the state (all of them unless it says otherwise)."""
     return frozenset(getattr(law, 'measurements', MEASUREMENTS))

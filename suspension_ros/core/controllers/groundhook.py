@@ -13,10 +13,10 @@ semi-active damper that realises the dissipative part of it.
 
 from __future__ import annotations
 
-from suspension_ros.core.controllers.base import ControllerInput
+from suspension_ros.core.controllers.base import StateFeedbackLaw
 
 
-class GroundhookController:
+class GroundhookController(StateFeedbackLaw):
     """Continuous groundhook with gain ``gain_n_s_per_m`` (N*s/m)."""
 
     #: Reads only the plant state.
@@ -24,17 +24,6 @@ class GroundhookController:
 
     def __init__(self, gain_n_s_per_m: float) -> None:
         self.gain_n_s_per_m = gain_n_s_per_m
-
-    def command(self, dt_s: float, measured: ControllerInput) -> float:
-        """Demanded force ``+c_gnd * v_u``, N."""
-        s = measured.state
-        return self.state_feedback(
-            s.sprung_position_m,
-            s.sprung_velocity_m_s,
-            s.unsprung_position_m,
-            s.unsprung_velocity_m_s,
-            0.0,  # the road height, which this law does not read
-        )
 
     def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
         """Demanded force ``+c_gnd v_u``, N (:class:`~.base.StateFeedback`)."""

@@ -12,11 +12,11 @@ holding (wheel).
 
 from __future__ import annotations
 
-from suspension_ros.core.controllers.base import ControllerInput
+from suspension_ros.core.controllers.base import StateFeedbackLaw
 from suspension_ros.core.errors import ParameterError
 
 
-class HybridController:
+class HybridController(StateFeedbackLaw):
     """Skyhook/groundhook blend: total gain ``gain_n_s_per_m`` (N*s/m), blend ``alpha`` (-)."""
 
     #: Reads only the plant state.
@@ -31,17 +31,6 @@ class HybridController:
         # Folded once so the 1 kHz path is two multiplications and an addition.
         self._sky_n_s_per_m = gain_n_s_per_m * alpha
         self._ground_n_s_per_m = gain_n_s_per_m * (1.0 - alpha)
-
-    def command(self, dt_s: float, measured: ControllerInput) -> float:
-        """Demanded force, N."""
-        s = measured.state
-        return self.state_feedback(
-            s.sprung_position_m,
-            s.sprung_velocity_m_s,
-            s.unsprung_position_m,
-            s.unsprung_velocity_m_s,
-            0.0,  # the road height, which this law does not read
-        )
 
     def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
         """Demanded force, N (:class:`~.base.StateFeedback`)."""

@@ -39,7 +39,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from suspension_ros.core.controllers.base import ControllerInput
+from suspension_ros.core.controllers.base import StateFeedbackLaw
 from suspension_ros.core.errors import ParameterError
 
 
@@ -138,11 +138,12 @@ def design_lqr(model: QuarterCarModel, weights: LqrWeights) -> LqrDesign:
     return LqrDesign(a=a, b=b, q=q, n=n, r=r, x=x, k=k)
 
 
-class LqrController:
+class LqrController(StateFeedbackLaw):
     """Full state feedback ``u = -K x`` with ``x = [z_s - z_u, v_s, z_u - z_r, v_u]``."""
 
     #: The tire deflection needs the road height.
     measurements: frozenset[str] = frozenset({'road'})
+    reads_road_height = True
 
     def __init__(self, model: QuarterCarModel, weights: LqrWeights) -> None:
         self.design = design_lqr(model, weights)
@@ -162,17 +163,6 @@ class LqrController:
         N*s/m (wheel velocity).
         """
         return self._k
-
-    def command(self, dt_s: float, measured: ControllerInput) -> float:
-        """Demanded force ``-K x``, N."""
-        s = measured.state
-        return self.state_feedback(
-            s.sprung_position_m,
-            s.sprung_velocity_m_s,
-            s.unsprung_position_m,
-            s.unsprung_velocity_m_s,
-            measured.road.height_m,
-        )
 
     def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
         """Demanded force ``-K x``, N (:class:`~.base.StateFeedback`)."""

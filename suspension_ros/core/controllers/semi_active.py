@@ -26,10 +26,10 @@ with the damper's own (both give c_min there) but makes the law semi-active on a
 
 from __future__ import annotations
 
-from suspension_ros.core.controllers.base import ControllerInput
+from suspension_ros.core.controllers.base import StateFeedbackLaw
 
 
-class ClippedSkyhookController:
+class ClippedSkyhookController(StateFeedbackLaw):
     """Clipped continuous skyhook with gain ``gain_n_s_per_m`` (N*s/m)."""
 
     #: Reads only the plant state.
@@ -38,17 +38,6 @@ class ClippedSkyhookController:
     def __init__(self, gain_n_s_per_m: float) -> None:
         self.gain_n_s_per_m = gain_n_s_per_m
 
-    def command(self, dt_s: float, measured: ControllerInput) -> float:
-        """Demanded force, N: ``-c_sky v_s`` where a damper can give it, else 0."""
-        s = measured.state
-        return self.state_feedback(
-            s.sprung_position_m,
-            s.sprung_velocity_m_s,
-            s.unsprung_position_m,
-            s.unsprung_velocity_m_s,
-            0.0,  # the road height, which this law does not read
-        )
-
     def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
         """Demanded force, N (:class:`~.base.StateFeedback`)."""
         if vs * (vs - vu) > 0.0:
@@ -56,7 +45,7 @@ class ClippedSkyhookController:
         return 0.0
 
 
-class OnOffSkyhookController:
+class OnOffSkyhookController(StateFeedbackLaw):
     """On-off skyhook: damping ``on_n_s_per_m`` when skyhook asks for damping.
 
     Else ``off_n_s_per_m``.
@@ -68,17 +57,6 @@ class OnOffSkyhookController:
     def __init__(self, on_n_s_per_m: float, off_n_s_per_m: float) -> None:
         self.on_n_s_per_m = on_n_s_per_m
         self.off_n_s_per_m = off_n_s_per_m
-
-    def command(self, dt_s: float, measured: ControllerInput) -> float:
-        """Demanded force ``-c v_rel``, N, with c = c_on or c_off (N*s/m)."""
-        s = measured.state
-        return self.state_feedback(
-            s.sprung_position_m,
-            s.sprung_velocity_m_s,
-            s.unsprung_position_m,
-            s.unsprung_velocity_m_s,
-            0.0,  # the road height, which this law does not read
-        )
 
     def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
         """Demanded force ``-c v_rel``, N (:class:`~.base.StateFeedback`)."""
