@@ -186,6 +186,15 @@ def _force_series(bag: Path) -> tuple[list[int], list[int], list[float]]:
     )
 
 
+def _log_times(log: str, text: str) -> list[float]:
+    """The wall-clock stamps (s since the epoch) of the log lines that contain ``text``."""
+    return [
+        float(line.split('] [', 2)[1])
+        for line in log.splitlines()
+        if text in line and line.startswith('[')
+    ]
+
+
 def test_killed_controller_real_time_actuator_goes_passive_within_the_fault_tolerant_time(
     tmp_path: Path,
 ) -> None:
@@ -207,14 +216,18 @@ def test_killed_controller_real_time_actuator_goes_passive_within_the_fault_tole
         )
         plant.wait_for_line('peers matched', 30.0)
         time.sleep(2.5)
+        killed_at_s = time.time()
         controller.popen.send_signal(signal.SIGKILL)
         actuator.wait_for_line('passive', 20.0)
         time.sleep(1.0)
         group.stop()  # SIGINT: the recorder closes the bag
     log = actuator.output_text()
-    # Logged per transition, not per period: a start-up latency spike on a loaded machine may add
-    # one early stale/fresh pair, never one line per stale millisecond.
-    assert 1 <= log.count('/controller/command: stale') <= 3, log
+    # Logged per transition, not per period: every stale line is answered by a fresh one until
+    # the kill, after which the command stays stale with a single line. (Latency spikes on a
+    # loaded machine, most often while the nodes start, may add stale/fresh pairs before it.)
+    stale_times = _log_times(log, '/controller/command: stale')
+    assert len(stale_times) == log.count('/controller/command: fresh again') + 1, log
+    assert len([t for t in stale_times if t >= killed_at_s]) == 1, log
     assert '-> passive' in log.rsplit('/controller/command: stale', 1)[1], log
     commands, times, forces = _force_series(bag)
     last_command = max(commands)
