@@ -46,6 +46,7 @@ from suspension_ros.metrics.iso2631 import (
     comfort_category_text,
     comfort_labels,
     comfort_metrics,
+    comfort_values,
     vibration_total_value,
 )
 from suspension_ros.metrics.registry import MetricValue
@@ -136,18 +137,7 @@ def imu_metrics(
     for a in axes:
         w = TRANSLATIONS[a]
         iso = comfort_metrics(acc[a], fs_hz, w, integration_time_s)
-        p = f'imu_{a}_{w}_'
-        out.update(
-            {
-                p + 'rms_m_s2': iso.a_w_m_s2,
-                p + 'peak_m_s2': iso.peak_m_s2,
-                p + 'crest_factor': iso.crest_factor,
-                p + 'mtvv_m_s2': iso.mtvv_m_s2,
-                p + 'vdv_m_s175': iso.vdv_m_s175,
-                p + 'mtvv_ratio': iso.mtvv_ratio,
-                p + 'vdv_ratio': iso.vdv_ratio,
-            }
-        )
+        out.update(comfort_values(iso, f'imu_{a}_{w}_'))
         components.append((1.0, iso.a_w_m_s2))
         exceeded += [f'{a} {c}' for c in iso.basic_method_exceeded]
     names = list(axes)

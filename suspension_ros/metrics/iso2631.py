@@ -550,6 +550,23 @@ class RunningComfortMeter:
         )
 
 
+def comfort_values(iso: ComfortMetrics, prefix: str) -> dict[str, float]:
+    """The numbers of ``iso`` as metric entries, each key ``prefix`` + its name.
+
+    ``rms_m_s2`` (a_w), ``peak_m_s2``, ``crest_factor``, ``mtvv_m_s2``, ``vdv_m_s175`` and the
+    two ratios of the 6.3.3 criteria, ``mtvv_ratio`` and ``vdv_ratio``.
+    """
+    return {
+        prefix + 'rms_m_s2': iso.a_w_m_s2,
+        prefix + 'peak_m_s2': iso.peak_m_s2,
+        prefix + 'crest_factor': iso.crest_factor,
+        prefix + 'mtvv_m_s2': iso.mtvv_m_s2,
+        prefix + 'vdv_m_s175': iso.vdv_m_s175,
+        prefix + 'mtvv_ratio': iso.mtvv_ratio,
+        prefix + 'vdv_ratio': iso.vdv_ratio,
+    }
+
+
 def comfort_metrics(
     acceleration_m_s2: np.ndarray,
     fs_hz: float,

@@ -24,7 +24,12 @@ from suspension_ros.metrics.actuator_metrics import (
 )
 from suspension_ros.metrics.basic import peak, rms
 from suspension_ros.metrics.finite import check_finite
-from suspension_ros.metrics.iso2631 import ComfortMetrics, comfort_category_text, comfort_metrics
+from suspension_ros.metrics.iso2631 import (
+    ComfortMetrics,
+    comfort_category_text,
+    comfort_metrics,
+    comfort_values,
+)
 from suspension_ros.metrics.registry import SUMMARY_KEYS, MetricValue
 from suspension_ros.metrics.road_holding import (
     LiftOff,
@@ -173,15 +178,8 @@ def comfort_entries(iso: ComfortMetrics) -> dict[str, float | str]:
     ``comfort_category``: the Annex C labels, with the ISO 2631-1 6.2.1 / 6.3.3 criteria tripped
     beside them (:func:`~suspension_ros.metrics.iso2631.comfort_category_text`).
     """
-    p = iso.weighting + '_'
     return {
-        p + 'rms_m_s2': iso.a_w_m_s2,
-        p + 'peak_m_s2': iso.peak_m_s2,
-        p + 'crest_factor': iso.crest_factor,
-        p + 'mtvv_m_s2': iso.mtvv_m_s2,
-        p + 'vdv_m_s175': iso.vdv_m_s175,
-        p + 'mtvv_ratio': iso.mtvv_ratio,
-        p + 'vdv_ratio': iso.vdv_ratio,
+        **comfort_values(iso, iso.weighting + '_'),
         'comfort_category': comfort_category_text(iso.comfort, iso.basic_method_exceeded),
     }
 
