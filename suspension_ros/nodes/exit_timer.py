@@ -19,6 +19,8 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 
+from suspension_ros.core.units import NS_PER_S
+
 #: ``sigev_notify`` value: call a function in a new thread (Linux ``<bits/sigevent-consts.h>``).
 _SIGEV_THREAD = 2
 _CLOCK_MONOTONIC = 1
@@ -82,7 +84,7 @@ class ExitTimer:
         if self._libc.timer_create(_CLOCK_MONOTONIC, ctypes.byref(event), ctypes.byref(timer)):
             return False
         whole = int(seconds)
-        expiry = _Itimerspec(_Timespec(0, 0), _Timespec(whole, int((seconds - whole) * 1e9)))
+        expiry = _Itimerspec(_Timespec(0, 0), _Timespec(whole, int((seconds - whole) * NS_PER_S)))
         if self._libc.timer_settime(timer, 0, ctypes.byref(expiry), None):
             self._libc.timer_delete(timer)
             return False

@@ -1,9 +1,9 @@
 """Microbenchmark (not a test): per-step cost of the input checks and the fail-safe objects, in us.
 
-Run: ``.venv/bin/python test/core/bench_failsafe.py``. Each figure is the best of 7 repeats of
-200 000 calls (the minimum is the one least disturbed by other load). The model rows give the
-whole step including its checks; the checks' own share is the ``isfinite`` rows (the expressions
-the models evaluate per step).
+Run: ``.venv/bin/python -m suspension_ros.benchmarking.failsafe_costs``. Each figure is the
+best of 7 repeats of 200 000 calls (the minimum is the one least disturbed by other load). The
+model rows give the whole step including its checks; the checks' own share is the ``isfinite``
+rows (the expressions the models evaluate per step).
 """
 
 from __future__ import annotations
@@ -22,10 +22,12 @@ N = 200_000
 
 
 def per_call_us(stmt: str, env: dict, number: int = N) -> float:
+    """The best of 7 repeats of ``number`` calls of ``stmt`` in ``env``, per call, in us."""
     return min(timeit.repeat(stmt, globals=env, number=number, repeat=7)) / number * 1e6
 
 
-def main() -> None:
+def main(number: int = N) -> None:
+    """Print each row's cost per call in us, each the best of 7 repeats of ``number`` calls."""
     fs, ap = FailSafeParams(), ActuatorParams()
     check = InputCheck.for_actuator(fs, ap)
     ramp = PassiveRamp.for_actuator(fs, ap)
@@ -67,14 +69,14 @@ def main() -> None:
         ('SemiActiveDamper.step (with its check)', 'semi.step(0.001, -a, state)'),
         ('QuarterCar.step (with its checks)', 'plant.step(0.001, b, c, a)'),
     ]
-    base = per_call_us('pass', env)
+    base = per_call_us('pass', env, number)
     for label, stmt in rows:
-        t = per_call_us(stmt, env)
+        t = per_call_us(stmt, env, number)
         print(f'{label:55s} {t:7.3f} us   ({t - base:6.3f} us above the empty statement)')
     fault = PassiveRamp.for_actuator(fs, ap)
     fault.step(0.001, 4000.0)
     env['fault'] = fault
-    t = per_call_us("fault.step(0.001, 4000.0, 'stale', False)", env, 50_000)
+    t = per_call_us("fault.step(0.001, 4000.0, 'stale', False)", env, max(1, number // 4))
     print(f"{'PassiveRamp.step, fault (ramping, then passive)':55s} {t:7.3f} us")
 
 
