@@ -71,6 +71,31 @@ class IdealActuator:
         force, target = self.advance(dt_s, demand_n)
         return ActuatorOutput(force, target)
 
+    def set_force(self, force_n: float) -> None:
+        """Set the achieved force, N: to resume the actuator after steps taken elsewhere.
+
+        The offline loop's kernels (:mod:`suspension_ros.core.offline.kernel`) advance the force
+        on plain floats with :meth:`step_constants` and hand it back here.
+        """
+        self._force_n = force_n
+
+    def step_constants(self, dt_s: float) -> tuple[float, bool, float, float]:
+        """What :meth:`advance` uses for a step of ``dt_s`` s (finite, > 0).
+
+        Returns (max force N, whether the lag acts (``time_constant_s > 0``), its decay
+        ``exp(-dt / tau)`` (0.0 without lag), the rate limit's largest move over the step N):
+        the very floats :meth:`advance` computes, so a loop written out on floats with them
+        gives its results bit for bit.
+        """
+        if dt_s != self._dt_s:
+            self._prepare(dt_s)
+        return self._max_force_n, self._tau_s > 0.0, self._decay, self._max_move_n
+
+    def _prepare(self, dt_s: float) -> None:
+        self._decay = exp(-dt_s / self._tau_s) if self._tau_s > 0.0 else 0.0
+        self._max_move_n = self._rate_n_per_s * dt_s
+        self._dt_s = dt_s
+
     def advance(self, dt_s: float, demand_n: float) -> tuple[float, float]:
         """:meth:`step` without the output object: (force at the end of the step N, demand N).
 
@@ -80,9 +105,7 @@ class IdealActuator:
         if not (isfinite(demand_n) and isfinite(dt_s)):
             raise input_error('IdealActuator.step', dt_s, demand_n)
         if dt_s != self._dt_s:
-            self._decay = exp(-dt_s / self._tau_s) if self._tau_s > 0.0 else 0.0
-            self._max_move_n = self._rate_n_per_s * dt_s
-            self._dt_s = dt_s
+            self._prepare(dt_s)
         # min(max(u, -F_max), F_max) and min(max(move, -m), m) written out: the same result for
         # every float (max(a, b) is b if b > a else a, min(a, b) is b if b < a else a), without
         # four builtin calls.

@@ -32,6 +32,16 @@ class HybridController(StateFeedbackLaw):
         self._sky_n_s_per_m = gain_n_s_per_m * alpha
         self._ground_n_s_per_m = gain_n_s_per_m * (1.0 - alpha)
 
+    @property
+    def sky_n_s_per_m(self) -> float:
+        """The body-to-sky part of the gain, ``c_hyb alpha``, N*s/m."""
+        return self._sky_n_s_per_m
+
+    @property
+    def ground_n_s_per_m(self) -> float:
+        """The wheel-to-ground part of the gain, ``c_hyb (1 - alpha)``, N*s/m."""
+        return self._ground_n_s_per_m
+
     def state_feedback(self, zs: float, vs: float, zu: float, vu: float, zr: float) -> float:
         """Demanded force, N (:class:`~.base.StateFeedback`)."""
         return self._ground_n_s_per_m * vu - self._sky_n_s_per_m * vs

@@ -40,6 +40,8 @@ import numpy as np
 
 from suspension_ros.core.actuators.ideal import IdealActuator
 from suspension_ros.core.controllers.passive import PassiveController
+from suspension_ros.core.offline.compiled import PYTHON, kernels
+from suspension_ros.core.offline.kernel import law_family
 from suspension_ros.core.plant.quarter_car import QuarterCar
 from suspension_ros.core.roads.sample import RoadProfile
 from suspension_ros.core.run_record import RunRecord
@@ -84,41 +86,30 @@ def run_fast(
     times = np.arange(n, dtype=np.int64) * dt_ns / NS_PER_S
     heights, rates, failed = _road_samples(road, times)
     steps = n if failed is None else failed[0]
-    zrl, vrl = heights.tolist(), rates.tolist()
-    zs_l, vs_l, zu_l, vu_l = [0.0] * n, [0.0] * n, [0.0] * n, [0.0] * n
-    cmd_l, fa_l, dem_l = [0.0] * n, [0.0] * n, [0.0] * n
+    family = law_family(controller)
+    # The kernels' numba copies where numba is installed (compiled.py); the per-step loop of a
+    # law they do not write out is Python either way.
+    kern = kernels() if family is not None else PYTHON
+    if kern.compiled:
+        zrl = np.ascontiguousarray(heights, dtype=float)
+        vrl = np.ascontiguousarray(rates, dtype=float)
+        rows: list[Any] = [np.zeros(n) for _ in range(7)]
+    else:
+        zrl, vrl = heights.tolist(), rates.tolist()
+        rows = [[0.0] * n for _ in range(7)]
+    zs_l, vs_l, zu_l, vu_l, cmd_l, fa_l, dem_l = rows
 
-    law = None if type(controller) is PassiveController else controller.state_feedback
+    law = controller.state_feedback
     act = actuator.advance
     advance = affine.advance
     dt_s = affine.dt_s
     zs, vs, zu, vu = plant.state_tuple
+    constants, lift_off = affine.constants, bool(affine.lift_off)
+    passive = type(controller) is PassiveController
     k = 0
     try:
-        if law is None and actuator.idle:
-            # Passive from rest: the actuator's advance(dt, 0.0) returns (0.0, 0.0) at every step
-            # (IdealActuator.idle), so the force and demand rows stay the zeros they are.
-            for k in range(steps):
-                zr = zrl[k]
-                vr = vrl[k]
-                zs_l[k] = zs
-                vs_l[k] = vs
-                zu_l[k] = zu
-                vu_l[k] = vu
-                zs, vs, zu, vu = advance(zs, vs, zu, vu, 0.0, zr, vr)
-        elif law is None:
-            for k in range(steps):
-                zr = zrl[k]
-                vr = vrl[k]
-                fa, target = act(dt_s, 0.0)
-                zs_l[k] = zs
-                vs_l[k] = vs
-                zu_l[k] = zu
-                vu_l[k] = vu
-                fa_l[k] = fa
-                dem_l[k] = target
-                zs, vs, zu, vu = advance(zs, vs, zu, vu, fa, zr, vr)
-        else:
+        if family is None:
+            # A state feedback the kernels do not write out: its own method per step.
             for k in range(steps):
                 zr = zrl[k]
                 vr = vrl[k]
@@ -132,6 +123,41 @@ def run_fast(
                 fa_l[k] = fa
                 dem_l[k] = target
                 zs, vs, zu, vu = advance(zs, vs, zu, vu, fa, zr, vr)
+        elif passive and actuator.idle:
+            # Passive from rest: the actuator's advance(dt, 0.0) returns (0.0, 0.0) at every step
+            # (IdealActuator.idle), so the force and demand rows stay the zeros they are. The
+            # kernel takes the regular steps, the plant's step the others (kernel.py).
+            while k < steps:
+                k, zs, vs, zu, vu, _ = kern.run_passive_steps(
+                    k, steps, zs, vs, zu, vu, zrl, vrl, zs_l, vs_l, zu_l, vu_l, constants, lift_off
+                )
+                if k < steps:
+                    zs_l[k], vs_l[k], zu_l[k], vu_l[k] = zs, vs, zu, vu
+                    zs, vs, zu, vu = advance(zs, vs, zu, vu, 0.0, float(zrl[k]), float(vrl[k]))
+                    k += 1
+        else:
+            code, gains = family
+            limits = actuator.step_constants(dt_s)
+            f = actuator.force_n
+            while k < steps:
+                k, zs, vs, zu, vu, f = kern.run_steps(
+                    k, steps, zs, vs, zu, vu, f, zrl, vrl, zs_l, vs_l, zu_l, vu_l,
+                    cmd_l, fa_l, dem_l, code, gains, limits, constants, lift_off,
+                )  # fmt: skip
+                actuator.set_force(f)
+                if k < steps:
+                    # The step the kernel left, through the models' methods as above.
+                    zr = float(zrl[k])
+                    vr = float(vrl[k])
+                    cmd = 0.0 if passive else law(zs, vs, zu, vu, zr)
+                    fa, target = act(dt_s, cmd)
+                    zs_l[k], vs_l[k], zu_l[k], vu_l[k] = zs, vs, zu, vu
+                    cmd_l[k] = cmd
+                    fa_l[k] = fa
+                    dem_l[k] = target
+                    zs, vs, zu, vu = advance(zs, vs, zu, vu, fa, zr, vr)
+                    f = fa
+                    k += 1
     except (ArithmeticError, ValueError) as exc:
         on_error(k, exc)
     if failed is not None:
@@ -141,13 +167,15 @@ def run_fast(
     rec.time_s = times
     rec.road_height_m = heights
     rec.road_rate_m_s = rates
-    rec.sprung_position_m = np.fromiter(zs_l, float, n)
-    rec.sprung_velocity_m_s = np.fromiter(vs_l, float, n)
-    rec.unsprung_position_m = np.fromiter(zu_l, float, n)
-    rec.unsprung_velocity_m_s = np.fromiter(vu_l, float, n)
-    rec.command_n = np.fromiter(cmd_l, float, n)
-    rec.actuator_force_n = np.fromiter(fa_l, float, n)
-    rec.actuator_demand_n = np.fromiter(dem_l, float, n)
+    (
+        rec.sprung_position_m,
+        rec.sprung_velocity_m_s,
+        rec.unsprung_position_m,
+        rec.unsprung_velocity_m_s,
+        rec.command_n,
+        rec.actuator_force_n,
+        rec.actuator_demand_n,
+    ) = (row if kern.compiled else np.fromiter(row, float, n) for row in rows)
     # The outputs at t_k, with the inputs the plant held over step k-1 (its state before step 0).
     held_zr, held_vr, held_fa, held_h = plant.held_inputs
     h = np.full(n, dt_s)

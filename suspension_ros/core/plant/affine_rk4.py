@@ -249,6 +249,27 @@ class AffineRk4Step:
         self.stage_steps = 0
         self.advance = self._build_advance()
 
+    @property
+    def constants(self) -> tuple[float, ...]:
+        """The floats :attr:`advance` steps with, for loops that write the step out.
+
+        In order: the increment rows ``a0 .. a5`` (z_s), ``b1 .. b5`` (v_s), ``c0 .. c5`` (z_u),
+        ``e1 .. e5`` (v_u) of :attr:`rows`, the lift-off test's weights ``n_d, n_dv, n_e, n_ev,
+        n_F`` (:attr:`bound_weights`), the static tire load ``W`` N, ``k_t`` N/m, ``c_t`` N*s/m
+        and the test's margin N; 31 floats. Whether the test applies is :attr:`lift_off`.
+        """
+        return (
+            *self.rows[0],
+            *self.rows[1],
+            *self.rows[2],
+            *self.rows[3],
+            *self.bound_weights,
+            self._w,
+            self._kt,
+            self._ct,
+            self._margin,
+        )
+
     def __getstate__(self) -> dict[str, Any]:
         # The closure is rebuilt from the coefficients: a copy or an unpickled plant steps with
         # its own stage fallback and counter, not the original's.
