@@ -4,7 +4,7 @@ The general path (``simulate(..., fast=False)``) steps :class:`ClosedLoop`, ever
 the nodes use it (the lock-step graph is compared with it bit for bit in test/integration). The
 fast path must give the very same record, channel by channel (``assert_array_equal``), for every
 configuration it takes, and the same DivergenceError (message, step, variables) for a run that
-fails.
+fails; with its Python kernels and with the numba-compiled ones (where numba is installed).
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ import pytest
 from suspension_ros.core import closed_loop
 from suspension_ros.core.closed_loop import ClosedLoop, DivergenceError, simulate
 from suspension_ros.core.controllers.skyhook import SkyhookController
+from suspension_ros.core.offline import compiled
 from suspension_ros.core.roads.basic import CosineBump
 from suspension_ros.core.roads.sample import RoadSample
 from suspension_ros.core.run_record import CHANNELS, RunRecord
@@ -72,11 +73,27 @@ def assert_same_record(fast: RunRecord, general: RunRecord) -> None:
         np.testing.assert_array_equal(
             getattr(fast, name), getattr(general, name), err_msg=f'channel {name}'
         )
+        # The bits as well: assert_array_equal takes -0.0 for 0.0.
+        a, b = (np.ascontiguousarray(getattr(r, name), dtype=float) for r in (fast, general))
+        assert a.tobytes() == b.tobytes(), f'channel {name}: a signed zero differs'
     assert (fast.static_tire_load_n, fast.label) == (general.static_tire_load_n, general.label)
 
 
+@pytest.fixture(params=['python', 'compiled'])
+def kernels(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """The fast loop with its Python kernels, then with the compiled ones (where numba is)."""
+    if request.param == 'python':
+        monkeypatch.setenv(compiled.ENVIRONMENT_VARIABLE, '0')
+        assert not compiled.kernels().compiled
+    else:
+        monkeypatch.delenv(compiled.ENVIRONMENT_VARIABLE, raising=False)
+        if compiled.compiled_kernels() is None:
+            pytest.skip('numba is not installed: the compiled kernels are not used')
+    return request.param
+
+
 @pytest.mark.parametrize('case', sorted(FAST))
-def test_fast_path_gives_the_general_paths_floats(case: str) -> None:
+def test_fast_path_gives_the_general_paths_floats(case: str, kernels: str) -> None:
     name, overrides = FAST[case]
     scenario = load(name, overrides)
     assert ClosedLoop(scenario).general_path_reason is None
@@ -118,7 +135,7 @@ def assert_same_divergence(scenario: Scenario, duration_s: float) -> DivergenceE
     return fast
 
 
-def test_an_unstable_step_diverges_at_the_same_step_on_both_paths() -> None:
+def test_an_unstable_step_diverges_at_the_same_step_on_both_paths(kernels: str) -> None:
     # dt = 0.1 s is beyond RK4's limit for the 8 Hz wheel hop: the state overflows.
     scenario = load('quarter_car_bump.yaml', ('time_step_s:=0.1', 'tire_lift_off:=false'))
     error = assert_same_divergence(scenario, 200.0)
@@ -126,7 +143,7 @@ def test_an_unstable_step_diverges_at_the_same_step_on_both_paths() -> None:
 
 
 def test_a_nan_road_sample_is_refused_at_its_step_on_both_paths(
-    monkeypatch: pytest.MonkeyPatch,
+    monkeypatch: pytest.MonkeyPatch, kernels: str
 ) -> None:
     original = CosineBump.sample
 
@@ -139,7 +156,7 @@ def test_a_nan_road_sample_is_refused_at_its_step_on_both_paths(
 
 
 def test_a_road_that_raises_stops_the_run_at_its_step_on_both_paths(
-    monkeypatch: pytest.MonkeyPatch,
+    monkeypatch: pytest.MonkeyPatch, kernels: str
 ) -> None:
     original = CosineBump.sample
 

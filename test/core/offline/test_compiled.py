@@ -1,0 +1,55 @@
+"""The numba-compiled kernels give the Python kernels' floats bit for bit (where numba is).
+
+Compiled without fastmath, LLVM must keep every multiplication and addition of the source as
+its own rounded operation. A fused multiply-add (one rounding for ``a * b + c``) would change the
+last bit of many steps: the cases here are shown to be sensitive to it (an exact fused evaluation
+of the increments differs from the source's on some of them), and the compiled kernels must
+still equal the models' methods on every one (test_kernel.py's comparison).
+"""
+
+from __future__ import annotations
+
+from decimal import Decimal, localcontext
+
+import pytest
+
+from suspension_ros.core.offline import compiled
+
+from .test_kernel import LAWS, cases, check_kernel_against_models, loop_of
+
+KERNELS = compiled.compiled_kernels()
+pytestmark = pytest.mark.skipif(
+    KERNELS is None, reason='numba is not installed (or SUSPENSION_ROS_NUMBA=0)'
+)
+
+
+@pytest.mark.parametrize('law_name', sorted(LAWS))
+def test_a_compiled_kernel_step_is_the_models_step_or_an_exit(law_name: str) -> None:
+    assert KERNELS is not None and KERNELS.compiled
+    taken = check_kernel_against_models(KERNELS, law_name, random=2000)
+    assert taken > 1000  # most steps regular: the comparison was not vacuous
+
+
+def fused(a: float, b: float, c: float) -> float:
+    """``a * b + c`` rounded once, as a fused multiply-add gives it (exact in 80 digits)."""
+    with localcontext() as ctx:
+        ctx.prec = 80
+        return float(Decimal(a) * Decimal(b) + Decimal(c))
+
+
+def test_the_cases_would_show_a_fused_multiply_add() -> None:
+    # The z_s increment of the affine step, a0 v_u + a1 d + ..., as the source rounds it and as
+    # a contraction into fused multiply-adds would: they differ on some of the random cases.
+    affine = loop_of('quarter_car_bump.yaml').plant.affine
+    assert affine is not None
+    a0, a1, a2, a3, a4 = affine.constants[:5]
+    differ = 0
+    # The random cases the passive comparison runs (its seed is the law's name's length).
+    for zs, vs, zu, vu, zr, vr, _ in cases(seed=len('passive'), random=2000)[-2000:]:
+        d, dv, e, ev = zs - zu, vs - vu, zr - zu, vr - vu
+        rounded = a0 * vu + a1 * d + a2 * dv + a3 * e + a4 * ev
+        contracted = a0 * vu
+        for coefficient, x in ((a1, d), (a2, dv), (a3, e), (a4, ev)):
+            contracted = fused(coefficient, x, contracted)
+        differ += rounded != contracted
+    assert differ > 100
