@@ -43,6 +43,7 @@ from suspension_ros.benchmarking.tables import format_table
 from suspension_ros.core.actuators.ideal import IdealActuator
 from suspension_ros.core.closed_loop import ClosedLoop, simulate
 from suspension_ros.core.controllers.factory import make_controller
+from suspension_ros.core.offline.compiled import describe as describe_kernels
 from suspension_ros.core.plant.params import QuarterCarParams
 from suspension_ros.core.scenario import Scenario, load_scenario
 
@@ -493,6 +494,7 @@ def run_offline(
         'steps': problem.n,
         'time_step_s': problem.dt_s,
         'reference': f'RK4 at dt / {REFERENCE_SUBSTEPS}, the same held inputs',
+        'kernels': describe_kernels(),
         'rows': results,
     }
 
@@ -516,7 +518,8 @@ def format_offline(results: dict[str, Any], markdown: bool) -> str:
     lines = [
         f"offline loop: {results['scenario']}, controller {results['controller']}, "
         f"{results['duration_s']:g} s at dt = {results['time_step_s']:g} s "
-        f"({results['steps']} steps); errors against {results['reference']}",
+        f"({results['steps']} steps), fast path with {results['kernels']}; errors against "
+        f"{results['reference']}",
         '',
         format_table(header, rows, markdown),
         '',

@@ -107,6 +107,8 @@ def test_run_offline_rows_errors_and_targets() -> None:
         assert r['ours_faster'] == pytest.approx(r['seconds'] / fast['seconds'])
     text = format_offline(results, markdown=True)
     assert text.count('target') == 3 and '| configuration | ours x faster |' in text
+    assert results['kernels'].startswith(('Python kernels (', 'kernels compiled by numba '))
+    assert f"fast path with {results['kernels']}" in text
 
 
 def test_a_feedback_law_has_no_merged_solve_ivp() -> None:

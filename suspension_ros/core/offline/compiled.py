@@ -63,3 +63,14 @@ def _compile() -> Kernels | None:
 def kernels() -> Kernels:
     """The compiled kernels where :func:`compiled_kernels` has them, else the Python ones."""
     return compiled_kernels() or PYTHON
+
+
+def describe() -> str:
+    """Which kernels the fast loop runs, and why: for benchmark headers and reports."""
+    if os.environ.get(ENVIRONMENT_VARIABLE, '1') == '0':
+        return f'Python kernels ({ENVIRONMENT_VARIABLE}=0)'
+    if _compile() is None:
+        return 'Python kernels (numba not installed)'
+    import numba  # noqa: PLC0415 - imported by _compile already
+
+    return f'kernels compiled by numba {numba.__version__}'

@@ -53,3 +53,11 @@ def test_the_cases_would_show_a_fused_multiply_add() -> None:
             contracted = fused(coefficient, x, contracted)
         differ += rounded != contracted
     assert differ > 100
+
+
+def test_the_environment_variable_turns_them_off(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(compiled.ENVIRONMENT_VARIABLE, '0')
+    assert compiled.compiled_kernels() is None and compiled.kernels() is compiled.PYTHON
+    assert compiled.describe() == 'Python kernels (SUSPENSION_ROS_NUMBA=0)'
+    monkeypatch.delenv(compiled.ENVIRONMENT_VARIABLE)
+    assert compiled.kernels() is KERNELS and compiled.describe().startswith('kernels compiled')
