@@ -4,9 +4,11 @@
 Python source, compiled by ``numba.njit``, runs them about a hundred times faster (some 13 ns a
 step against some 1.5 us, passive). The float operations stay those of the source, in its order:
 numba compiles without ``fastmath``, so LLVM neither reassociates nor contracts a multiply and an
-add into one fused operation (which would round once instead of twice);
-``test/core/offline/test_compiled.py`` checks the compiled kernels against the Python ones bit for
-bit on every law family, a lift-off run, a random road and non-finite inputs.
+add into one fused operation (which would round once instead of twice).
+``test/core/offline/test_compiled.py`` checks the compiled kernels' steps against the models'
+methods bit for bit for every law family (signed zeros, lift-off, overflowing and non-finite
+values, random states), and ``test_fast_loop.py`` the whole fast path with them against the
+general path.
 
 numba is not a dependency of the package: without it (or with the environment variable
 ``SUSPENSION_ROS_NUMBA=0``) :func:`compiled_kernels` returns None and the Python kernels run, with
@@ -18,9 +20,12 @@ sources in ``__pycache__``, else in numba's user cache directory; ``NUMBA_CACHE_
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Callable
 from functools import cache
 from typing import Any, NamedTuple
+
+import numpy as np
 
 from suspension_ros.core.offline import kernel
 
@@ -57,7 +62,36 @@ def _compile() -> Kernels | None:
     except ImportError:
         return None
     jit: Callable[[Any], Any] = numba.njit(cache=True, nogil=True, fastmath=False)
-    return Kernels(jit(kernel.run_steps), jit(kernel.run_passive_steps), compiled=True)
+    compiled = Kernels(jit(kernel.run_steps), jit(kernel.run_passive_steps), compiled=True)
+    try:
+        _warm_up(compiled)
+    except Exception as exc:  # noqa: BLE001 - any failure of an optional compiler: run Python
+        warnings.warn(
+            f'numba {numba.__version__} could not compile the fast loop\'s kernels '
+            f'({type(exc).__name__}: {exc}); the Python kernels run instead (the same results, '
+            f'slower); {ENVIRONMENT_VARIABLE}=0 skips numba',
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        return None
+    return compiled
+
+
+def _warm_up(compiled: Kernels) -> None:
+    """Compile (or load from the cache) both kernels for the argument types the loop passes.
+
+    One step each, with the types of :func:`~suspension_ros.core.offline.fast_loop.run_fast`'s
+    calls (float64 arrays, int step indices, float tuples, bools), so that a numba that cannot
+    compile them fails here, where the Python kernels can take over, and not in a run.
+    """
+    road = np.zeros(1)
+    rows = [np.zeros(1) for _ in range(7)]
+    plant = (0.0,) * 22 + (0.0,) * 5 + (1.0, 1.0, 0.0, 0.0)
+    compiled.run_steps(
+        0, 1, 0.0, 0.0, 0.0, 0.0, 0.0, road, road, *rows, kernel.PASSIVE, (0.0,) * 4,
+        (0.0, False, 0.0, 0.0), plant, True,
+    )  # fmt: skip
+    compiled.run_passive_steps(0, 1, 0.0, 0.0, 0.0, 0.0, road, road, *rows[:4], plant, True)
 
 
 def kernels() -> Kernels:

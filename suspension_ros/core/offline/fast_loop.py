@@ -16,6 +16,15 @@ methods, the ones their own object-level methods (what the nodes call) are built
 - road: ``sample_times`` (:class:`~suspension_ros.core.roads.sample.RunSampled`), the whole run
   at once where a profile gives the very floats of its per-step ``sample``; else per step.
 
+For the laws it knows (passive, skyhook, groundhook, hybrid, clipped and on-off skyhook, LQR:
+:func:`~suspension_ros.core.offline.kernel.law_family`) the regular steps, those where no value
+is refused and the tire cannot lift off, are not even these calls: a kernel
+(:mod:`~suspension_ros.core.offline.kernel`) writes the law, the actuator's advance and the affine
+branch of the plant's step out on plain floats, the same operations in the same order, and hands
+every other step back to the methods above. Where numba is installed the kernels run compiled
+(:mod:`~suspension_ros.core.offline.compiled`, some 10 x faster for the whole run), else in
+Python (some 1.2 x); the floats are the same either way.
+
 The plant's outputs (suspension and tire force, body acceleration) are computed once at the end,
 on whole arrays, by :meth:`QuarterCar.outputs_along
 <suspension_ros.core.plant.quarter_car.QuarterCar.outputs_along>` (elementwise IEEE arithmetic in

@@ -258,16 +258,21 @@ class AffineRk4Step:
         n_F`` (:attr:`bound_weights`), the static tire load ``W`` N, ``k_t`` N/m, ``c_t`` N*s/m
         and the test's margin N; 31 floats. Whether the test applies is :attr:`lift_off`.
         """
-        return (
-            *self.rows[0],
-            *self.rows[1],
-            *self.rows[2],
-            *self.rows[3],
-            *self.bound_weights,
-            self._w,
-            self._kt,
-            self._ct,
-            self._margin,
+        # As floats (a parameter given as an int multiplies exactly as its float does), so a
+        # compiled loop sees one type.
+        return tuple(
+            float(c)
+            for c in (
+                *self.rows[0],
+                *self.rows[1],
+                *self.rows[2],
+                *self.rows[3],
+                *self.bound_weights,
+                self._w,
+                self._kt,
+                self._ct,
+                self._margin,
+            )
         )
 
     def __getstate__(self) -> dict[str, Any]:
