@@ -42,6 +42,7 @@ pneumatic laws, takes the general path.
 
 from __future__ import annotations
 
+from array import array
 from collections.abc import Callable
 from typing import Any, NoReturn
 
@@ -104,8 +105,10 @@ def run_fast(
         vrl = np.ascontiguousarray(rates, dtype=float)
         rows: list[Any] = [np.zeros(n) for _ in range(7)]
     else:
+        # Python floats are read fastest from lists; stored into array.array, they become the
+        # record's arrays without a copy (np.frombuffer), where lists cost a conversion each.
         zrl, vrl = heights.tolist(), rates.tolist()
-        rows = [[0.0] * n for _ in range(7)]
+        rows = [array('d', bytes(8 * n)) for _ in range(7)]
     zs_l, vs_l, zu_l, vu_l, cmd_l, fa_l, dem_l = rows
 
     law = controller.state_feedback
@@ -184,7 +187,7 @@ def run_fast(
         rec.command_n,
         rec.actuator_force_n,
         rec.actuator_demand_n,
-    ) = (row if kern.compiled else np.fromiter(row, float, n) for row in rows)
+    ) = (row if kern.compiled else np.frombuffer(row, dtype=float) for row in rows)
     # The outputs at t_k, with the inputs the plant held over step k-1 (its state before step 0).
     held_zr, held_vr, held_fa, held_h = plant.held_inputs
     h = np.full(n, dt_s)
