@@ -52,6 +52,7 @@ from suspension_ros.core.actuators.ideal import IdealActuator
 from suspension_ros.core.controllers.passive import PassiveController
 from suspension_ros.core.offline.compiled import PYTHON, kernels
 from suspension_ros.core.offline.kernel import law_family
+from suspension_ros.core.offline.speculative import State, run_passive
 from suspension_ros.core.plant.quarter_car import QuarterCar
 from suspension_ros.core.roads.sample import RoadProfile
 from suspension_ros.core.run_record import RunRecord
@@ -138,14 +139,28 @@ def run_fast(
         elif passive and actuator.idle:
             # Passive from rest: the actuator's advance(dt, 0.0) returns (0.0, 0.0) at every step
             # (IdealActuator.idle), so the force and demand rows stay the zeros they are. The
-            # kernel takes the regular steps, the plant's step the others (kernel.py).
+            # kernel takes the regular steps, the plant's step the others (kernel.py); in Python
+            # with its tests on whole chunks (speculative.py).
+
+            def plant_step(j: int, state: State) -> State:
+                nonlocal k
+                k = j
+                zs_l[j], vs_l[j], zu_l[j], vu_l[j] = state
+                return advance(*state, 0.0, float(zrl[j]), float(vrl[j]))
+
+            if not kern.compiled:
+                views = tuple(np.frombuffer(row, dtype=float) for row in rows[:4])
+                zs, vs, zu, vu = run_passive(
+                    steps, (zs, vs, zu, vu), zrl, vrl, tuple(rows[:4]), views,  # type: ignore[arg-type]
+                    (heights, rates), constants, lift_off, plant_step,
+                )  # fmt: skip
+                k = steps
             while k < steps:
                 k, zs, vs, zu, vu, _ = kern.run_passive_steps(
                     k, steps, zs, vs, zu, vu, zrl, vrl, zs_l, vs_l, zu_l, vu_l, constants, lift_off
                 )
                 if k < steps:
-                    zs_l[k], vs_l[k], zu_l[k], vu_l[k] = zs, vs, zu, vu
-                    zs, vs, zu, vu = advance(zs, vs, zu, vu, 0.0, float(zrl[k]), float(vrl[k]))
+                    zs, vs, zu, vu = plant_step(k, (zs, vs, zu, vu))
                     k += 1
         else:
             code, gains = family
