@@ -23,7 +23,8 @@ is refused and the tire cannot lift off, are not even these calls: a kernel
 branch of the plant's step out on plain floats, the same operations in the same order, and hands
 every other step back to the methods above. Where numba is installed the kernels run compiled
 (:mod:`~suspension_ros.core.offline.compiled`, some 10 x faster for the whole run), else in
-Python (some 1.2 x); the floats are the same either way.
+Python (some 1.3 x; the passive one 1.7 x, its per-step tests done on whole chunks afterwards:
+:mod:`~suspension_ros.core.offline.speculative`); the floats are the same either way.
 
 The plant's outputs (suspension and tire force, body acceleration) are computed once at the end,
 on whole arrays, by :meth:`QuarterCar.outputs_along
@@ -52,7 +53,7 @@ from suspension_ros.core.actuators.ideal import IdealActuator
 from suspension_ros.core.controllers.passive import PassiveController
 from suspension_ros.core.offline.compiled import PYTHON, kernels
 from suspension_ros.core.offline.kernel import law_family
-from suspension_ros.core.offline.speculative import State, run_passive
+from suspension_ros.core.offline.speculative import State, run_law, run_passive
 from suspension_ros.core.plant.quarter_car import QuarterCar
 from suspension_ros.core.roads.sample import RoadProfile
 from suspension_ros.core.run_record import RunRecord
@@ -166,25 +167,38 @@ def run_fast(
             code, gains = family
             limits = actuator.step_constants(dt_s)
             f = actuator.force_n
+
+            def models_step(j: int, state: State, f: float) -> tuple[State, float]:
+                """Step j through the models' methods, as above; (new state, force)."""
+                nonlocal k
+                k = j
+                actuator.set_force(f)
+                zr = float(zrl[j])
+                vr = float(vrl[j])
+                cmd = 0.0 if passive else law(*state, zr)
+                fa, target = act(dt_s, cmd)
+                zs_l[j], vs_l[j], zu_l[j], vu_l[j] = state
+                cmd_l[j] = cmd
+                fa_l[j] = fa
+                dem_l[j] = target
+                return advance(*state, fa, zr, vr), fa
+
+            if not kern.compiled:
+                views = [np.frombuffer(row, dtype=float) for row in rows]
+                (zs, vs, zu, vu), f = run_law(
+                    steps, (zs, vs, zu, vu), f, zrl, vrl, rows, views, (heights, rates),  # type: ignore[arg-type]
+                    code, gains, limits, constants, lift_off, models_step,
+                )  # fmt: skip
+                k = steps
             while k < steps:
                 k, zs, vs, zu, vu, f = kern.run_steps(
                     k, steps, zs, vs, zu, vu, f, zrl, vrl, zs_l, vs_l, zu_l, vu_l,
                     cmd_l, fa_l, dem_l, code, gains, limits, constants, lift_off,
                 )  # fmt: skip
-                actuator.set_force(f)
                 if k < steps:
-                    # The step the kernel left, through the models' methods as above.
-                    zr = float(zrl[k])
-                    vr = float(vrl[k])
-                    cmd = 0.0 if passive else law(zs, vs, zu, vu, zr)
-                    fa, target = act(dt_s, cmd)
-                    zs_l[k], vs_l[k], zu_l[k], vu_l[k] = zs, vs, zu, vu
-                    cmd_l[k] = cmd
-                    fa_l[k] = fa
-                    dem_l[k] = target
-                    zs, vs, zu, vu = advance(zs, vs, zu, vu, fa, zr, vr)
-                    f = fa
+                    (zs, vs, zu, vu), f = models_step(k, (zs, vs, zu, vu), f)
                     k += 1
+            actuator.set_force(f)
     except (ArithmeticError, ValueError) as exc:
         on_error(k, exc)
     if failed is not None:

@@ -31,7 +31,9 @@ Two kernels:
   (+0.0 or positive terms, margin >= 0) is never -0.0, the one float that adding +0.0 changes.
 
 They run on Python lists or numpy arrays alike (indexing only), so a compiled copy of the same
-source can run them (:mod:`suspension_ros.core.offline.compiled`).
+source can run them (:mod:`suspension_ros.core.offline.compiled`). In Python the passive one
+runs mostly untested, its tests done afterwards on whole chunks
+(:mod:`suspension_ros.core.offline.speculative`).
 """
 
 from __future__ import annotations

@@ -44,6 +44,19 @@ FAST = {
         'quarter_car_bump.yaml',
         ('bump_height_m:=0.15', 'bump_length_m:=1.0', 'vehicle_speed_m_s:=20.0'),
     ),
+    'lift_off_skyhook': (
+        'quarter_car_bump.yaml',
+        (
+            'bump_height_m:=0.15',
+            'bump_length_m:=1.0',
+            'vehicle_speed_m_s:=20.0',
+            'controller:type:=skyhook',
+        ),
+    ),
+    'lift_off_lqr': (
+        'lqr.yaml',
+        ('bump_height_m:=0.15', 'bump_length_m:=1.0', 'vehicle_speed_m_s:=20.0'),
+    ),
     'pothole': ('pothole.yaml', ('road_generator:start_time_s:=0.5',)),
     'speed_hump': ('speed_hump.yaml', ('road_generator:start_time_s:=0.5',)),
     'rear_wheel': ('quarter_car_bump.yaml', ('road_generator:axle:=rear',)),
@@ -100,7 +113,7 @@ def test_fast_path_gives_the_general_paths_floats(case: str, kernels: str) -> No
     fast = simulate(scenario, 2.0)
     assert_same_record(fast, simulate(scenario, 2.0, fast=False))
     assert np.ptp(fast.sprung_position_m) > 1e-4  # the road moved the body: not a run at rest
-    if case == 'lift_off':
+    if case.startswith('lift_off'):
         assert np.min(fast.tire_force_n) == 0.0  # the stage-by-stage fallback was exercised
 
 

@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 
 from suspension_ros.core.closed_loop import DivergenceError, simulate
-from suspension_ros.core.offline import compiled, speculative
+from suspension_ros.core.offline import compiled, kernel, speculative
 from suspension_ros.core.offline.kernel import run_passive_steps
 from suspension_ros.core.roads.basic import CosineBump
 from suspension_ros.core.roads.sample import RoadSample
 
-from .test_fast_loop import assert_same_record, load
-from .test_kernel import cases, loop_of
+from .test_fast_loop import FAST, assert_same_record, load
+from .test_kernel import LAWS, cases, loop_of
 
 
 def test_the_chunk_tests_name_the_step_the_tested_kernel_stops_at() -> None:
@@ -53,6 +53,46 @@ def test_the_chunk_tests_name_the_step_the_tested_kernel_stops_at() -> None:
     assert stopped > 100  # the grid reaches the exits
 
 
+@pytest.mark.parametrize('law_name', sorted(LAWS))
+def test_the_chunk_tests_of_a_law_name_the_step_the_tested_kernel_stops_at(law_name: str) -> None:
+    name, overrides = LAWS[law_name]
+    loop = loop_of(name, overrides)
+    affine = loop.plant.affine
+    assert affine is not None
+    family, gains = kernel.law_family(loop.controller)  # type: ignore[misc]
+    limits = loop.actuator.step_constants(0.001)  # type: ignore[attr-defined]
+    constants = affine.constants
+    stopped = 0
+    for zs, vs, zu, vu, zr, vr, f in cases(seed=4, random=600)[::2]:
+        rows = [[0.0] for _ in range(7)]
+        reached = kernel.run_steps(
+            0, 1, zs, vs, zu, vu, f, [zr], [vr], *rows, family, gains, limits, constants, True
+        )
+        out = [array('d', [0.0]) for _ in range(7)]
+        *last, f_last = speculative.run_steps_untested(
+            0, 1, zs, vs, zu, vu, f, [zr], [vr], *out, family, gains, limits, constants
+        )
+        views = [np.frombuffer(r, dtype=float) for r in out]
+        found = speculative.first_irregular_steps(
+            0,
+            1,
+            views,
+            tuple(last),
+            np.array([zr]),
+            np.array([vr]),
+            constants,
+            True,  # type: ignore[arg-type]
+        )
+        assert found == reached[0], (law_name, zs, vs, zu, vu, zr, vr, f)
+        if found == 1:  # the same new state, force and rows, bit for bit
+            assert np.array([*last, f_last]).tobytes() == np.array(reached[1:]).tobytes()
+            assert (
+                np.array([r[0] for r in out]).tobytes() == np.array([r[0] for r in rows]).tobytes()
+            )
+        stopped += found == 0
+    assert stopped > 100
+
+
 @pytest.fixture
 def small_chunks(monkeypatch: pytest.MonkeyPatch) -> None:
     """Python kernels, 7-step chunks and 3 tested steps after an irregular one."""
@@ -79,6 +119,15 @@ def test_small_chunks_give_the_general_paths_floats(
         assert np.min(fast.tire_force_n) == 0.0
 
 
+@pytest.mark.parametrize('case', sorted(FAST))
+def test_small_chunks_give_the_general_paths_floats_for_every_fast_case(
+    small_chunks: None, case: str
+) -> None:
+    name, overrides = FAST[case]
+    scenario = load(name, overrides)
+    assert_same_record(simulate(scenario, 1.5), simulate(scenario, 1.5, fast=False))
+
+
 def test_small_chunks_meet_the_errors_at_their_steps(
     small_chunks: None, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -100,3 +149,42 @@ def test_small_chunks_meet_the_errors_at_their_steps(
                 simulate(scenario, duration, fast=fast)
             errors.append((str(info.value), info.value.step, info.value.variables))
         assert errors[0] == errors[1]
+
+
+def test_the_chunk_lift_off_test_counts_the_actuator_force() -> None:
+    # A tire force T_1 between the bound without the force's term and the bound with it: only the
+    # n_F |F_a| term makes the step irregular. The state at rest on the road, the road below it
+    # by e; the law an LQR whose one gain makes the demand 4000 N, the actuator passing it on.
+    affine = loop_of('quarter_car_bump.yaml').plant.affine
+    assert affine is not None
+    constants = affine.constants
+    n_e, n_fa, w, kt, margin = constants[24], constants[26], *constants[27:29], constants[30]
+    fa = 4000.0
+    e = (margin + 0.5 * n_fa * fa - w) / (kt + n_e)
+    limits = (1e7, False, 0.0, 1e12)
+    verdicts = []
+    for demand in (0.0, fa):
+        gains = (0.0, 0.0, demand / e, 0.0)  # demand = -(k3 (z_u - z_r)) = k3 e
+        rows = [[0.0] for _ in range(7)]
+        reached = kernel.run_steps(
+            0, 1, 0.0, 0.0, 0.0, 0.0, 0.0, [e], [0.0], *rows, kernel.LQR, gains, limits,
+            constants, True,
+        )  # fmt: skip
+        out = [array('d', [0.0]) for _ in range(7)]
+        *last, _ = speculative.run_steps_untested(
+            0, 1, 0.0, 0.0, 0.0, 0.0, 0.0, [e], [0.0], *out, kernel.LQR, gains, limits, constants
+        )
+        views = [np.frombuffer(r, dtype=float) for r in out]
+        found = speculative.first_irregular_steps(
+            0,
+            1,
+            views,
+            tuple(last),
+            np.array([e]),
+            np.array([0.0]),
+            constants,
+            True,  # type: ignore[arg-type]
+        )
+        assert math.isclose(out[5][0], demand, rel_tol=1e-12, abs_tol=1e-12)
+        verdicts.append((found, reached[0]))
+    assert verdicts == [(1, 1), (0, 0)]
