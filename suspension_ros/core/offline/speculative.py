@@ -1,14 +1,16 @@
-"""The passive kernel in Python without its per-step tests, the tests done afterwards on arrays.
+"""The kernels in Python without their per-step tests, the tests done afterwards on arrays.
 
 :func:`~suspension_ros.core.offline.kernel.run_passive_steps` tests every step before it keeps it
-(a finite input sum, the lift-off test, a finite new state sum): about a third of its Python
-bytecodes. The tests decide nothing about the floats of a regular step, only whether a step is
-regular, and each depends on the state at the step and after it, which the rows record. So here
-the steps of a chunk are taken untested (:func:`run_passive_untested`), then the three tests are
-evaluated for the whole chunk at once with numpy (:func:`first_irregular`), elementwise in the
-kernel's operations and order (numpy's float64 ``+``, ``*``, ``-``, ``abs`` and ``<`` are the
+(a finite input sum, the lift-off test, a finite new state sum; :func:`~suspension_ros.core
+.offline.kernel.run_steps` also a finite demand): about a third of its Python bytecodes. The
+tests decide nothing about the floats of a regular step, only whether a step is regular, and each
+depends on values at the step and after it, which the rows record. So here the steps of a chunk
+are taken untested (:func:`run_passive_untested`, :func:`run_steps_untested`: the kernels'
+regular path, the same operations in the same order), then the tests are evaluated for the whole
+chunk at once with numpy (:func:`first_irregular`, :func:`first_irregular_steps`), elementwise in
+the kernels' operations and order (numpy's float64 ``+``, ``*``, ``-``, ``abs`` and ``<`` are the
 IEEE operations Python's are): the rows before the first irregular step are the kernel's rows,
-and from that step on the chunk is taken again by the tested kernel and the plant's step.
+and from that step on the chunk is taken again by the tested kernel and the models' methods.
 
 After an irregular step (the tire near lift-off comes in runs of steps) :data:`TESTED_AFTER`
 steps go through the tested kernel before the next untested chunk, so a run that lifts off often
