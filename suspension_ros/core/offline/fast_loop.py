@@ -23,8 +23,9 @@ is refused and the tire cannot lift off, are not even these calls: a kernel
 branch of the plant's step out on plain floats, the same operations in the same order, and hands
 every other step back to the methods above. Where numba is installed the kernels run compiled
 (:mod:`~suspension_ros.core.offline.compiled`, some 10 x faster for the whole run), else in
-Python (some 1.3 x; the passive one 1.7 x, its per-step tests done on whole chunks afterwards:
-:mod:`~suspension_ros.core.offline.speculative`); the floats are the same either way.
+Python, their per-step tests done afterwards on whole chunks
+(:mod:`~suspension_ros.core.offline.speculative`; some 1.5 x); the floats are the same either
+way.
 
 The plant's outputs (suspension and tire force, body acceleration) are computed once at the end,
 on whole arrays, by :meth:`QuarterCar.outputs_along
