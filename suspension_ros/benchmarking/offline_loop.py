@@ -43,7 +43,7 @@ from suspension_ros.benchmarking.tables import format_table
 from suspension_ros.core.actuators.ideal import IdealActuator
 from suspension_ros.core.closed_loop import ClosedLoop, simulate
 from suspension_ros.core.controllers.factory import make_controller
-from suspension_ros.core.offline.compiled import describe as describe_kernels
+from suspension_ros.core.offline.compiled import compiled_kernels, kernel_choice
 from suspension_ros.core.plant.params import QuarterCarParams
 from suspension_ros.core.scenario import Scenario, load_scenario
 
@@ -58,6 +58,10 @@ METHODS = ('RK45', 'DOP853', 'LSODA')
 #: The targets of the offline loop (x real time; times faster than solve_ivp at equal accuracy).
 TARGET_REAL_TIME = 300.0
 TARGET_SOLVE_IVP = 20.0
+
+#: The fast path's two rows: its kernels in Python, and compiled by numba where numba is.
+PYTHON_ROW = 'simulate, fast path, Python kernels'
+COMPILED_ROW = 'simulate, fast path, compiled kernels'
 
 Held = tuple[list[float], list[float], list[float]]
 
@@ -410,11 +414,23 @@ def run_offline(
     )
 
     textbook_states = np.array(textbook_rk4(problem.plant, problem.dt_s, held)).T
-    timings: dict[str, list[float]] = {k: [] for k in ('fast', 'general', 'floor', 'textbook')}
+    timings: dict[str, list[float]] = {
+        k: [] for k in ('fast', 'compiled', 'general', 'floor', 'textbook')
+    }
     merged_times: list[list[float]] = [[] for _ in matched]
     scenario = problem.scenario
+    # The compiled kernels' one-off cost in this process (numba's import, then a compilation or
+    # a load from its cache), before any timed run.
+    start = time.perf_counter()
+    with kernel_choice('1'):
+        compiled = compiled_kernels()
+    first_use_s = time.perf_counter() - start
     for _ in range(repeats):
-        _timed(lambda: simulate(scenario, duration_s), timings['fast'])
+        with kernel_choice('0'):
+            _timed(lambda: simulate(scenario, duration_s), timings['fast'])
+        if compiled is not None:
+            with kernel_choice('1'):
+                _timed(lambda: simulate(scenario, duration_s), timings['compiled'])
         _timed(lambda: simulate(scenario, duration_s, fast=False), timings['general'])
         _timed(lambda: bare_rk4(problem.plant, problem.dt_s, held), timings['floor'])
         _timed(lambda: textbook_rk4(problem.plant, problem.dt_s, held), timings['textbook'])
@@ -432,8 +448,21 @@ def run_offline(
         )
     general_error = relative_error(_states(simulate(scenario, duration_s, fast=False)), reference)
     simulated = problem.n * problem.dt_s
-    rows = [
-        ('simulate, fast path (suspension-sim)', timings['fast'], ours_error, ''),
+    with kernel_choice('0'):
+        python_error = relative_error(_states(simulate(scenario, duration_s)), reference)
+    rows = [(PYTHON_ROW, timings['fast'], python_error, 'the kernels in Python')]
+    if compiled is not None:
+        with kernel_choice('1'):
+            compiled_error = relative_error(_states(simulate(scenario, duration_s)), reference)
+        rows.append(
+            (
+                COMPILED_ROW,
+                timings['compiled'],
+                compiled_error,
+                f'numba {_numba_version()}; first use in this process {first_use_s:.2f} s',
+            )
+        )
+    rows += [
         ('simulate, general path (ClosedLoop.step)', timings['general'], general_error, ''),
         (
             'bare float RK4 loop, plant only (floor)',
@@ -472,7 +501,8 @@ def run_offline(
                 f'advance){"; " + others if others else ""}',
             )
         )
-    fast_s = min(timings['fast'])
+    python_s = min(timings['fast'])
+    compiled_s = min(timings['compiled']) if compiled is not None else None
     results = []
     for label, seconds, error, note in rows:
         best = min(seconds)
@@ -482,7 +512,8 @@ def run_offline(
                 'seconds': best,
                 'runs': len(seconds),
                 'x_real_time': simulated / best,
-                'ours_faster': best / fast_s,
+                'ours_faster': best / python_s,
+                'compiled_faster': None if compiled_s is None else best / compiled_s,
                 'error': error,
                 'note': note,
             }
@@ -494,54 +525,64 @@ def run_offline(
         'steps': problem.n,
         'time_step_s': problem.dt_s,
         'reference': f'RK4 at dt / {REFERENCE_SUBSTEPS}, the same held inputs',
-        'kernels': describe_kernels(),
+        'compiled_first_use_s': first_use_s if compiled is not None else None,
         'rows': results,
     }
 
 
 def format_offline(results: dict[str, Any], markdown: bool) -> str:
-    """The table (ratios first) and the two targets, met or missed."""
-    header = ['configuration', 'ours x faster', 'x real time', 'time s', 'error', 'note']
-    rows = [
-        [
-            r['label'],
-            f"{r['ours_faster']:.3g}",
-            f"{r['x_real_time']:.3g}",
-            f"{r['seconds']:.4f}",
-            f"{r['error']:.2e}",
-            r['note'],
-        ]
-        for r in results['rows']
-    ]
+    """The table (ratios first) and the targets, met or missed, for each of the fast rows."""
     by_label = {r['label']: r for r in results['rows']}
-    fast = by_label['simulate, fast path (suspension-sim)']
+    fast_rows = [by_label[k] for k in (PYTHON_ROW, COMPILED_ROW) if k in by_label]
+    with_compiled = COMPILED_ROW in by_label
+    header = ['configuration', 'x slower than Python kernels']
+    header += ['x slower than compiled'] if with_compiled else []
+    header += ['x real time', 'time s', 'error', 'note']
+    rows = []
+    for r in results['rows']:
+        ratios = [f"{r['ours_faster']:.3g}"]
+        ratios += [f"{r['compiled_faster']:.3g}"] if with_compiled else []
+        rows.append(
+            [r['label'], *ratios, f"{r['x_real_time']:.3g}", f"{r['seconds']:.4f}"]
+            + [f"{r['error']:.2e}", r['note']]
+        )
     lines = [
         f"offline loop: {results['scenario']}, controller {results['controller']}, "
         f"{results['duration_s']:g} s at dt = {results['time_step_s']:g} s "
-        f"({results['steps']} steps), fast path with {results['kernels']}; errors against "
-        f"{results['reference']}",
+        f"({results['steps']} steps); errors against {results['reference']}"
+        + ('' if with_compiled else '; numba not installed: no compiled row'),
         '',
         format_table(header, rows, markdown),
         '',
-        _target(
-            f'>= {TARGET_REAL_TIME:g} x real time',
-            fast['x_real_time'],
-            TARGET_REAL_TIME,
-            'x real time',
-        ),
     ]
-    for r in results['rows']:
-        if r['label'].startswith('solve_ivp'):
-            lines.append(
-                _target(
-                    f'>= {TARGET_SOLVE_IVP:g} x {r["label"]} (its error {r["error"]:.1e}, ours '
-                    f'{fast["error"]:.1e})',
-                    r['ours_faster'],
-                    TARGET_SOLVE_IVP,
-                    'x',
-                )
+    for fast in fast_rows:
+        key = 'ours_faster' if fast['label'] == PYTHON_ROW else 'compiled_faster'
+        lines.append(
+            _target(
+                f'{fast["label"]}: >= {TARGET_REAL_TIME:g} x real time',
+                fast['x_real_time'],
+                TARGET_REAL_TIME,
+                'x real time',
             )
+        )
+        for r in results['rows']:
+            if r['label'].startswith('solve_ivp'):
+                lines.append(
+                    _target(
+                        f'{fast["label"]}: >= {TARGET_SOLVE_IVP:g} x {r["label"]} (its error '
+                        f'{r["error"]:.1e}, ours {fast["error"]:.1e})',
+                        r[key],
+                        TARGET_SOLVE_IVP,
+                        'x',
+                    )
+                )
     return '\n'.join(lines)
+
+
+def _numba_version() -> str:
+    import numba  # noqa: PLC0415 - only where the compiled kernels ran, which imported it
+
+    return str(numba.__version__)
 
 
 def _target(what: str, value: float, target: float, unit: str) -> str:

@@ -15,6 +15,8 @@ import pytest
 
 from suspension_ros.benchmarking import offline_loop
 from suspension_ros.benchmarking.offline_loop import (
+    COMPILED_ROW,
+    PYTHON_ROW,
     bare_rk4,
     format_offline,
     load_problem,
@@ -25,6 +27,7 @@ from suspension_ros.benchmarking.offline_loop import (
     textbook_rk4,
 )
 from suspension_ros.cli.benchmark import main
+from suspension_ros.core.offline.compiled import compiled_kernels
 
 CONFIG = Path(__file__).resolve().parents[2] / 'config'
 BUMP = CONFIG / 'quarter_car_bump.yaml'
@@ -90,8 +93,16 @@ def test_run_offline_rows_errors_and_targets() -> None:
         BUMP, DURATION, repeats=1, slow_repeats=1, overrides=EARLY, methods=('RK45',)
     )
     rows = {r['label']: r for r in results['rows']}
-    fast = rows['simulate, fast path (suspension-sim)']
+    fast = rows[PYTHON_ROW]
     assert fast['ours_faster'] == 1.0
+    if compiled_kernels() is None:  # numba missing: no compiled row, nothing compared with it
+        assert COMPILED_ROW not in rows
+        assert all(r['compiled_faster'] is None for r in results['rows'])
+        return
+    # The compiled row gives the same floats.
+    jit = rows[COMPILED_ROW]
+    assert jit['compiled_faster'] == 1.0 and jit['error'] == fast['error']
+    assert 'first use in this process' in jit['note']
     # The general path gives the same floats, the floors the same RK4.
     assert rows['simulate, general path (ClosedLoop.step)']['error'] == fast['error']
     for label in (
@@ -105,10 +116,10 @@ def test_run_offline_rows_errors_and_targets() -> None:
     for r in results['rows']:
         assert r['seconds'] > 0.0 and r['x_real_time'] > 0.0 and r['runs'] >= 1
         assert r['ours_faster'] == pytest.approx(r['seconds'] / fast['seconds'])
+        assert r['compiled_faster'] == pytest.approx(r['seconds'] / jit['seconds'])
     text = format_offline(results, markdown=True)
-    assert text.count('target') == 3 and '| configuration | ours x faster |' in text
-    assert results['kernels'].startswith(('Python kernels (', 'kernels compiled by numba '))
-    assert f"fast path with {results['kernels']}" in text
+    assert text.count('target') == 6
+    assert '| configuration | x slower than Python kernels | x slower than compiled |' in text
 
 
 def test_a_feedback_law_has_no_merged_solve_ivp() -> None:

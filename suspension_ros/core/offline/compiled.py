@@ -10,18 +10,23 @@ methods bit for bit for every law family (signed zeros, lift-off, overflowing an
 values, random states), and ``test_fast_loop.py`` the whole fast path with them against the
 general path.
 
-numba is not a dependency of the package: without it (or with the environment variable
-``SUSPENSION_ROS_NUMBA=0``) :func:`compiled_kernels` returns None and the Python kernels run, with
-the same results. With it, the first use in a process imports numba (~0.5 s) and compiles the two
-kernels (~2 s), or loads them from numba's on-disk cache (``cache=True``: next to this package's
-sources in ``__pycache__``, else in numba's user cache directory; ``NUMBA_CACHE_DIR`` moves it).
+numba is optional at run time (``requirements.txt`` installs it; without it the Python kernels
+run, with the same results). Its first use in a process costs a one-off import (~0.5 s) and a
+compilation of the two kernels (~2 s), or their load from numba's on-disk cache (``cache=True``:
+next to this package's sources in ``__pycache__``, else in numba's user cache directory;
+``NUMBA_CACHE_DIR`` moves it), some 0.6-0.9 s. Per simulated second the compiled kernels save
+about 1 ms, so by default (``SUSPENSION_ROS_NUMBA`` unset or ``auto``) a run takes them only when
+it pays that back: from :data:`COMPILED_FROM_STEPS` steps on, or at once when an earlier run of the
+process has compiled them. ``SUSPENSION_ROS_NUMBA=1`` takes them for every run (the benchmark,
+a study of many short runs), ``0`` never.
 """
 
 from __future__ import annotations
 
 import os
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from functools import cache
 from typing import Any, NamedTuple
 
@@ -29,8 +34,14 @@ import numpy as np
 
 from suspension_ros.core.offline import kernel
 
-#: Set to ``0`` to run the Python kernels even where numba is installed.
+#: ``auto`` (default), ``1`` (compiled kernels for every run) or ``0`` (the Python kernels only).
 ENVIRONMENT_VARIABLE = 'SUSPENSION_ROS_NUMBA'
+_CHOICES = ('auto', '1', '0')
+
+#: Under ``auto``, the steps from which a run takes the compiled kernels when this process has not
+#: compiled them yet: their one-off load (~0.7 s) against the ~1 ms they save per simulated
+#: second at 1 kHz (about 2,000 against 500 ns a step, passive).
+COMPILED_FROM_STEPS = 500_000
 
 
 class Kernels(NamedTuple):
@@ -45,12 +56,22 @@ class Kernels(NamedTuple):
 PYTHON = Kernels(kernel.run_steps, kernel.run_passive_steps, compiled=False)
 
 
+def _choice() -> str:
+    value = os.environ.get(ENVIRONMENT_VARIABLE, 'auto').strip().lower() or 'auto'
+    if value not in _CHOICES:
+        raise ValueError(
+            f'{ENVIRONMENT_VARIABLE}={value!r}: expected one of {", ".join(_CHOICES)} (auto: '
+            f'compiled kernels for runs of {COMPILED_FROM_STEPS} steps or more)'
+        )
+    return value
+
+
 def compiled_kernels() -> Kernels | None:
     """The kernels compiled by numba, or None without numba or with ``SUSPENSION_ROS_NUMBA=0``.
 
     Compiled lazily at the first call that gets them (then from numba's cache), once per process.
     """
-    if os.environ.get(ENVIRONMENT_VARIABLE, '1') == '0':
+    if _choice() == '0':
         return None
     return _compile()
 
@@ -94,17 +115,51 @@ def _warm_up(compiled: Kernels) -> None:
     compiled.run_passive_steps(0, 1, 0.0, 0.0, 0.0, 0.0, road, road, *rows[:4], plant, True)
 
 
-def kernels() -> Kernels:
-    """The compiled kernels where :func:`compiled_kernels` has them, else the Python ones."""
-    return compiled_kernels() or PYTHON
+def kernels(steps: int) -> Kernels:
+    """The kernels for a run of ``steps`` steps: compiled where they pay (module docstring).
+
+    ``SUSPENSION_ROS_NUMBA=1``: compiled wherever numba is; ``0``: Python; ``auto``: compiled
+    from :data:`COMPILED_FROM_STEPS` steps on or once this process has them, else Python.
+    """
+    choice = _choice()
+    if choice == '0':
+        return PYTHON
+    if choice == 'auto' and steps < COMPILED_FROM_STEPS and _compile.cache_info().currsize == 0:
+        return PYTHON
+    return _compile() or PYTHON
 
 
 def describe() -> str:
     """Which kernels the fast loop runs, and why: for benchmark headers and reports."""
-    if os.environ.get(ENVIRONMENT_VARIABLE, '1') == '0':
+    choice = _choice()
+    if choice == '0':
         return f'Python kernels ({ENVIRONMENT_VARIABLE}=0)'
     if _compile() is None:
         return 'Python kernels (numba not installed)'
     import numba  # noqa: PLC0415 - imported by _compile already
 
+    if choice == 'auto':
+        return (
+            f'kernels compiled by numba {numba.__version__} from {COMPILED_FROM_STEPS} steps '
+            f'on or once compiled ({ENVIRONMENT_VARIABLE}=auto), else Python'
+        )
     return f'kernels compiled by numba {numba.__version__}'
+
+
+@contextmanager
+def kernel_choice(choice: str) -> Iterator[None]:
+    """Run the block with ``SUSPENSION_ROS_NUMBA=choice`` (``auto``, ``1``, ``0``), then restore.
+
+    For measurements and tests that compare the two kernels in one process.
+    """
+    if choice not in _CHOICES:
+        raise ValueError(f'kernel_choice({choice!r}): expected one of {", ".join(_CHOICES)}')
+    before = os.environ.get(ENVIRONMENT_VARIABLE)
+    os.environ[ENVIRONMENT_VARIABLE] = choice
+    try:
+        yield
+    finally:
+        if before is None:
+            del os.environ[ENVIRONMENT_VARIABLE]
+        else:
+            os.environ[ENVIRONMENT_VARIABLE] = before

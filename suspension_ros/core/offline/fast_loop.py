@@ -100,9 +100,9 @@ def run_fast(
     heights, rates, failed = _road_samples(road, times)
     steps = n if failed is None else failed[0]
     family = law_family(controller)
-    # The kernels' numba copies where numba is installed (compiled.py); the per-step loop of a
-    # law they do not write out is Python either way.
-    kern = kernels() if family is not None else PYTHON
+    # The kernels' numba copies where they pay (compiled.py); the per-step loop of a law they do
+    # not write out is Python either way.
+    kern = kernels(steps) if family is not None else PYTHON
     if kern.compiled:
         zrl = np.ascontiguousarray(heights, dtype=float)
         vrl = np.ascontiguousarray(rates, dtype=float)

@@ -55,9 +55,40 @@ def test_the_cases_would_show_a_fused_multiply_add() -> None:
     assert differ > 100
 
 
-def test_the_environment_variable_turns_them_off(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_environment_variable_chooses(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv(compiled.ENVIRONMENT_VARIABLE, '0')
-    assert compiled.compiled_kernels() is None and compiled.kernels() is compiled.PYTHON
+    assert compiled.compiled_kernels() is None
+    assert compiled.kernels(10**9) is compiled.PYTHON
     assert compiled.describe() == 'Python kernels (SUSPENSION_ROS_NUMBA=0)'
-    monkeypatch.delenv(compiled.ENVIRONMENT_VARIABLE)
-    assert compiled.kernels() is KERNELS and compiled.describe().startswith('kernels compiled')
+    monkeypatch.setenv(compiled.ENVIRONMENT_VARIABLE, '1')
+    assert compiled.kernels(1).compiled and compiled.describe().startswith('kernels compiled')
+    monkeypatch.setenv(compiled.ENVIRONMENT_VARIABLE, 'sometimes')
+    with pytest.raises(ValueError, match="SUSPENSION_ROS_NUMBA='sometimes': expected one of"):
+        compiled.kernels(1)
+
+
+def test_auto_compiles_only_for_a_long_run_then_keeps_them(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.delenv(compiled.ENVIRONMENT_VARIABLE, raising=False)
+    compiled._compile.cache_clear()
+    try:
+        short = compiled.COMPILED_FROM_STEPS - 1
+        assert compiled.kernels(short) is compiled.PYTHON
+        assert compiled._compile.cache_info().currsize == 0  # numba not even asked
+        long = compiled.kernels(compiled.COMPILED_FROM_STEPS)
+        assert long.compiled
+        assert compiled.kernels(1) is long  # compiled once: every later run takes them
+    finally:
+        compiled._compile.cache_clear()
+        compiled.compiled_kernels()
+
+
+def test_kernel_choice_sets_and_restores(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv(compiled.ENVIRONMENT_VARIABLE, 'auto')
+    with compiled.kernel_choice('0'):
+        assert compiled.kernels(10**9) is compiled.PYTHON
+    assert compiled.kernels(10**9).compiled
+    with pytest.raises(ValueError, match='kernel_choice'):
+        with compiled.kernel_choice('yes'):
+            pass

@@ -97,10 +97,10 @@ def kernels(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> 
     """The fast loop with its Python kernels, then with the compiled ones (where numba is)."""
     if request.param == 'python':
         monkeypatch.setenv(compiled.ENVIRONMENT_VARIABLE, '0')
-        assert not compiled.kernels().compiled
+        assert not compiled.kernels(1).compiled
     else:
-        monkeypatch.delenv(compiled.ENVIRONMENT_VARIABLE, raising=False)
-        if compiled.compiled_kernels() is None:
+        monkeypatch.setenv(compiled.ENVIRONMENT_VARIABLE, '1')
+        if not compiled.kernels(1).compiled:
             pytest.skip('numba is not installed: the compiled kernels are not used')
     return request.param
 
