@@ -67,6 +67,8 @@ class BatchIdealActuator:
         self._decay = _decay(_column(params, 'time_constant_s'), dt_s)
         self._max_move = _column(params, 'max_force_rate_n_per_s') * dt_s
         self._min_move = -self._max_move
+        #: The force held over the last step, N: the FA row of the frame the last step wrote
+        #: (a view, not a copy: the loop leaves the previous frame intact until the next step).
         self._force = np.zeros(n)
         self._scratch = np.empty(n)
 
@@ -83,8 +85,8 @@ class BatchIdealActuator:
         move -= f
         np.maximum(move, self._min_move, out=move)
         np.minimum(move, self._max_move, out=move)
-        np.add(f, move, out=f)
-        frame.fa[:] = f
+        np.add(f, move, out=frame.fa)
+        self._force = frame.fa
 
 
 class BatchSemiActiveDamper:

@@ -4,9 +4,10 @@ Per step k, for all N variants at once, in the order of :class:`~suspension_ros.
 closed_loop.ClosedLoop.step`:
 
 1. frame k holds the plant state at t_k and its outputs (written by the plant's step k - 1);
-2. the road sample of t_k goes into it (sampled for every step before the loop:
-   :mod:`suspension_ros.core.batch.roads`, once per distinct road); the controller writes its
-   command from the measurements of step k; the actuator its force over [t_k, t_k+1];
+2. the road sample of t_k is in it (sampled for every step before the loop:
+   :mod:`suspension_ros.core.batch.roads`, once per distinct road, and written into a block of
+   frames at once); the controller writes its command from the measurements of step k; the
+   actuator its force over [t_k, t_k+1];
 3. the plant integrates to t_k+1 and writes the state and outputs into frame k + 1.
 
 Every model is a vectorised form (:mod:`~suspension_ros.core.batch.plant`,
@@ -34,7 +35,7 @@ import numpy as np
 from suspension_ros.core.batch import frame as fr
 from suspension_ros.core.batch.actuators import make_batch_actuator
 from suspension_ros.core.batch.controllers import make_batch_controller
-from suspension_ros.core.batch.frame import Frame, frames_of
+from suspension_ros.core.batch.frame import frames_of
 from suspension_ros.core.batch.plant import BatchQuarterCar
 from suspension_ros.core.batch.recording import (
     FRAMES_PER_FLUSH,
@@ -77,21 +78,26 @@ class _Roads:
         self.per_variant = [columns[i] for i in index]
         self._one = len(columns) == 1
         if self._one:
-            self._h, self._r = (c.tolist() for c in columns[0])
+            self._h, self._r = columns[0]
         else:
-            # Time-major (n, distinct roads): a step reads one row of each.
+            # Time-major (n, distinct roads): a block of steps reads a block of rows of each.
             self._h2 = np.stack([c[0] for c in columns], axis=1)
             self._r2 = np.stack([c[1] for c in columns], axis=1)
             self._index = np.array(index)
 
-    def fill(self, k: int, frame: Frame) -> None:
-        """Write the road of step k into rows ZR and VR of ``frame``."""
+    def fill(self, first_step: int, frames: np.ndarray) -> None:
+        """Write the road of steps ``first_step ..`` into rows ZR and VR of ``frames``.
+
+        ``frames`` has shape (m, ROWS, N), frame i for step ``first_step + i``. The road does
+        not depend on the state: one block of steps is one assignment per row, not one per step.
+        """
+        steps = slice(first_step, first_step + frames.shape[0])
         if self._one:
-            frame.zr.fill(self._h[k])
-            frame.vr.fill(self._r[k])
+            frames[:, fr.ZR] = self._h[steps, None]
+            frames[:, fr.VR] = self._r[steps, None]
         else:
-            np.take(self._h2[k], self._index, out=frame.zr)
-            np.take(self._r2[k], self._index, out=frame.vr)
+            frames[:, fr.ZR] = self._h2[steps][:, self._index]
+            frames[:, fr.VR] = self._r2[steps][:, self._index]
 
 
 def run_group(variants: Sequence[Variant]) -> GroupResult:
@@ -117,27 +123,29 @@ def run_group(variants: Sequence[Variant]) -> GroupResult:
     frames = frames_of(buffer)
     bad = np.zeros(n, dtype=bool)
     plant.start(frames[0])
-    fill, command, actuate, integrate = roads.fill, controller.command, actuator.step, plant.step
-    j = 0
+    command, actuate, integrate = controller.command, actuator.step, plant.step
+    times = time_s.tolist()
     first_step = 0
     with np.errstate(all='ignore'):
-        for k in range(n_steps):
-            frame = frames[j]
-            fill(k, frame)
-            command(k * dt_ns / NS_PER_S, frame)
-            actuate(frame)
-            integrate(frame, frames[j + 1])
-            j += 1
-            if j == FRAMES_PER_FLUSH or k == n_steps - 1:
-                block.store(buffer[:j], first_step)
-                # A command the actuator clipped back to finite values would not stay in the
-                # state: every command is tested; the rest stays non-finite once it is.
-                bad |= ~np.isfinite(buffer[:j, fr.COMMAND].sum(axis=0))
-                bad |= ~np.isfinite(buffer[j - 1].sum(axis=0))
-                bad |= ~np.isfinite(buffer[j, fr.ZS : fr.ACCEL + 1].sum(axis=0))
-                buffer[0] = buffer[j]
-                first_step = k + 1
-                j = 0
+        while first_step < n_steps:
+            m = min(FRAMES_PER_FLUSH, n_steps - first_step)
+            roads.fill(first_step, buffer[:m])
+            for j in range(m):
+                frame = frames[j]
+                command(times[first_step + j], frame)
+                actuate(frame)
+                integrate(frame, frames[j + 1])
+            block.store(buffer[:m], first_step)
+            # A command the actuator clipped back to finite values would not stay in the
+            # state: every command is tested; the rest stays non-finite once it is.
+            bad |= ~np.isfinite(buffer[:m, fr.COMMAND].sum(axis=0))
+            bad |= ~np.isfinite(buffer[m - 1].sum(axis=0))
+            bad |= ~np.isfinite(buffer[m, fr.ZS : fr.ACCEL + 1].sum(axis=0))
+            # Frame m (the state after the block) starts the next block. The previous frame,
+            # m - 1, is not overwritten by it (FRAMES_PER_FLUSH >= 2): the actuator keeps its
+            # force as a view of the row it last wrote.
+            buffer[0] = buffer[m]
+            first_step += m
     flagged = bad | plant.failed
     records: list[RunRecord | None] = list(
         make_records(block, scenarios, read_only(time_s), roads.per_variant)

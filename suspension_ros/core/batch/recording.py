@@ -25,7 +25,8 @@ from suspension_ros.core.scenario import Scenario
 from suspension_ros.core.units import NS_PER_S
 
 #: Steps buffered between two stores (a frame buffer of 513 x 17 x N values: larger buffers
-#: store faster, the transposed copy being the costly part).
+#: store faster, the transposed copy being the costly part). At least 2: the loop relies on the
+#: frame of the previous step staying intact while the first frame of a buffer is refilled.
 FRAMES_PER_FLUSH = 512
 
 _NAMES = tuple(fr.RECORDED)
