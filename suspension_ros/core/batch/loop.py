@@ -28,7 +28,7 @@ time and variables as it would alone.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Hashable, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -65,15 +65,17 @@ class _Roads:
     """The road samples of every step, per distinct road, and how a step fills its frame."""
 
     def __init__(self, variants: Sequence[Variant], time_s: np.ndarray) -> None:
-        keys: dict[Hashable, int] = {}
+        # The planner builds one road object per distinct road: its identity is the road's key.
+        keys: dict[int, int] = {}
         columns: list[tuple[np.ndarray, np.ndarray]] = []
         index = []
         for v in variants:
-            if v.road_key not in keys:
-                keys[v.road_key] = len(columns)
+            key = id(v.road)
+            if key not in keys:
+                keys[key] = len(columns)
                 h, r = sample_road(v.road, time_s)
                 columns.append((read_only(h), read_only(r)))
-            index.append(keys[v.road_key])
+            index.append(keys[key])
         #: Each variant's (heights, rates), shape (n,) each, shared read-only arrays.
         self.per_variant = [columns[i] for i in index]
         self._one = len(columns) == 1
@@ -111,7 +113,7 @@ def run_group(variants: Sequence[Variant]) -> GroupResult:
     n = len(variants)
     time_s = loop_times_s(n_steps, dt_ns)
     roads = _Roads(variants, time_s)
-    plant = BatchQuarterCar([s.plant for s in scenarios], dt_s)
+    plant = BatchQuarterCar([s.plant for s in scenarios], dt_s, kind=first.structure[0])
     controller = make_batch_controller(
         [s.controller for s in scenarios], [v.law for v in variants], dt_s
     )

@@ -68,6 +68,9 @@ class BatchQuarterCar:
         One per variant (N), validated, all of one :func:`plant_kind`.
     dt_s : float
         The loop step h, s (the affine map is built for it).
+    kind : tuple of str, optional
+        The :func:`plant_kind` of every variant, when the caller knows it (the planner's
+        groups); else found from ``params`` (and checked to be one).
 
     Attributes
     ----------
@@ -76,13 +79,22 @@ class BatchQuarterCar:
         are not the scalar plant's, the caller runs them one by one.
     """
 
-    def __init__(self, params: Sequence[QuarterCarParams], dt_s: float) -> None:
-        kinds = {plant_kind(p) for p in params}
-        if len(kinds) != 1:
-            raise ValueError(f'BatchQuarterCar: the variants differ in their elements: {kinds}')
+    def __init__(
+        self,
+        params: Sequence[QuarterCarParams],
+        dt_s: float,
+        kind: tuple[str, ...] | None = None,
+    ) -> None:
+        if kind is None:
+            kinds = {plant_kind(p) for p in params}
+            if len(kinds) != 1:
+                raise ValueError(
+                    f'BatchQuarterCar: the variants differ in their elements: {kinds}'
+                )
+            kind = kinds.pop()
         self.n = len(params)
         self.h = float(dt_s)
-        self.linear = kinds.pop() == ('linear',)
+        self.linear = kind == ('linear',)
         self._ms = _column(params, 'sprung_mass_kg')
         self._mu = _column(params, 'unsprung_mass_kg')
         self._ks_neg = -_column(params, 'spring_stiffness_n_per_m')

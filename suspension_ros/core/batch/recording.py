@@ -79,10 +79,11 @@ def make_records(
 
     ``roads[i]`` is variant i's (heights, rates), shared read-only arrays; ``time_s`` too.
     """
+    # Each channel's rows as a list of views, made in one call per channel, not one per value.
+    rows = zip(*(list(block.data[_BLOCK_ROW[name]]) for name in _NAMES))
     records = []
-    for i, (scenario, (height, rate)) in enumerate(zip(scenarios, roads)):
-        own = {name: block.channel(name, i) for name in _NAMES}
-        rec = RunRecord(time_s=time_s, road_height_m=height, road_rate_m_s=rate, **own)
+    for scenario, (height, rate), own in zip(scenarios, roads, rows):
+        rec = RunRecord(time_s, height, rate, **dict(zip(_NAMES, own)))
         rec.static_tire_load_n = scenario.plant.static_tire_load_n
         rec.label = scenario.source
         records.append(rec)
