@@ -108,6 +108,10 @@ def run_group(variants: Sequence[Variant]) -> GroupResult:
     dt_ns, n_steps = first.dt_ns, first.n_steps
     if any(v.group != first.group for v in variants):
         raise ValueError('run_group: the variants are not of one group')
+    if FRAMES_PER_FLUSH < 2:
+        # The actuator keeps the previous step's frame row; refilling frame 0 from frame 1
+        # would overwrite it.
+        raise ValueError(f'run_group: FRAMES_PER_FLUSH must be >= 2, got {FRAMES_PER_FLUSH}')
     dt_s = dt_ns / NS_PER_S
     scenarios = [v.scenario for v in variants]
     n = len(variants)
