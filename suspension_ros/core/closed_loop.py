@@ -43,7 +43,7 @@ from suspension_ros.core.roads.sample import RoadProfile, RoadSample
 from suspension_ros.core.roads.wheel import make_wheel_road
 from suspension_ros.core.run_record import RunRecord
 from suspension_ros.core.scenario import Scenario
-from suspension_ros.core.units import NS_PER_S
+from suspension_ros.core.units import NS_PER_S, step_ns
 
 #: RK4's stability limit on the real axis, |lambda| dt (the loop's fastest mode stays below it).
 RK4_STABILITY_LIMIT = 2.785
@@ -67,11 +67,6 @@ class DivergenceError(SuspensionError):
         self.step = step
         self.time_s = time_s
         self.variables = variables
-
-
-def step_ns(time_step_s: float) -> int:
-    """The loop step in integer nanoseconds (stamps are k * step_ns exactly)."""
-    return int(round(time_step_s * NS_PER_S))
 
 
 @dataclass(frozen=True)

@@ -24,3 +24,8 @@ def sec_nanosec(ns: int) -> tuple[int, int]:
     ``builtin_interfaces/Time`` requires.
     """
     return divmod(ns, NS_PER_S)
+
+
+def step_ns(time_step_s: float) -> int:
+    """The loop step ``time_step_s`` (s) in integer nanoseconds (stamps are k * step_ns exactly)."""
+    return int(round(time_step_s * NS_PER_S))

@@ -10,9 +10,8 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.timer import Timer
 
-from suspension_ros.core.closed_loop import step_ns
 from suspension_ros.core.scenario import SharedParams
-from suspension_ros.core.units import NS_PER_S
+from suspension_ros.core.units import NS_PER_S, step_ns
 from suspension_ros.nodes.parameters import declare_group
 from suspension_ros.nodes.qos import loop_qos
 

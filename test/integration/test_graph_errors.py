@@ -28,12 +28,12 @@ from graph_fixtures import (
 from rosbags.highlevel import AnyReader
 
 from suspension_ros.bags import read_run_bag
-from suspension_ros.core.closed_loop import step_ns
 from suspension_ros.core.controllers.params import ControllerParams
 from suspension_ros.core.names import LOOP_TOPICS
 from suspension_ros.core.parameters import specs_of
 from suspension_ros.core.plant.params import QuarterCarParams
 from suspension_ros.core.scenario import load_scenario
+from suspension_ros.core.units import step_ns
 
 pytestmark = pytest.mark.integration
 

@@ -28,9 +28,9 @@ from suspension_ros.bags import (
     CUSTOM_STATIC_TIRE_LOAD,
     read_run_bag,
 )
-from suspension_ros.core.closed_loop import step_ns
 from suspension_ros.core.names import LOOP_TOPICS
 from suspension_ros.core.scenario import load_scenario
+from suspension_ros.core.units import step_ns
 from suspension_ros.launching.graph_run import PLANT, RECORD_NODES
 from suspension_ros.timing_record import (
     RUN_SCALARS,

@@ -27,9 +27,9 @@ from graph_fixtures import (
 )
 
 from suspension_ros.bags import read_run_bag
-from suspension_ros.core.closed_loop import step_ns
 from suspension_ros.core.names import LOOP_TOPICS
 from suspension_ros.core.scenario import load_scenario
+from suspension_ros.core.units import step_ns
 from suspension_ros.launching import graph_run
 from suspension_ros.timing_record import RUN_SCALARS, load_loop_span, record_file
 

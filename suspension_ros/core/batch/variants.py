@@ -28,14 +28,13 @@ from suspension_ros.core.actuators.factory import make_actuator
 from suspension_ros.core.batch.actuators import batch_actuator_kind
 from suspension_ros.core.batch.controllers import controller_family
 from suspension_ros.core.batch.plant import plant_kind
-from suspension_ros.core.closed_loop import step_ns
 from suspension_ros.core.controllers.base import Controller
 from suspension_ros.core.controllers.factory import make_controller
 from suspension_ros.core.errors import SuspensionError
 from suspension_ros.core.roads.sample import RoadProfile
 from suspension_ros.core.roads.wheel import make_wheel_road
 from suspension_ros.core.scenario import Scenario
-from suspension_ros.core.units import NS_PER_S
+from suspension_ros.core.units import NS_PER_S, step_ns
 
 
 @dataclass(frozen=True)
