@@ -27,5 +27,5 @@ def sec_nanosec(ns: int) -> tuple[int, int]:
 
 
 def step_ns(time_step_s: float) -> int:
-    """The loop step ``time_step_s`` (s) in integer nanoseconds (stamps are k * step_ns exactly)."""
+    """The loop step ``time_step_s`` (s) in integer ns (step k is stamped k * step_ns exactly)."""
     return int(round(time_step_s * NS_PER_S))
