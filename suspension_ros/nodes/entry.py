@@ -14,13 +14,15 @@ called directly; about half the CPU per message of rclpy's executor here, see
 
 Any other value is a configuration error (exit code 2).
 
-No ``gc.freeze()`` after set-up: measured, it changed nothing (the collector costs a few
-microseconds per 1 kHz step here, see ``docs/executor.md``).
+Once its nodes exist and before the first spin, a process collects and freezes its heap
+(:func:`freeze_setup_heap`): the tens of thousands of objects that imports and set-up leave behind
+then never go through a collection in the run (``docs/realtime.md``, "Start-up stalls").
 """
 
 from __future__ import annotations
 
 import faulthandler
+import gc
 import os
 import signal
 import sys
@@ -68,6 +70,27 @@ class _StopRequest:
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         self.signal = signum
+
+
+def freeze_setup_heap() -> int:
+    """Collect every generation once, then move what survived to the permanent generation.
+
+    Called once per process when its nodes are set up, before the loop runs. After the imports
+    and node set-up ~40 000 container objects sit in the young generations, and the process has
+    had no full collection yet. Left alone, the next generation-1 collections in the first ticks
+    each traverse those survivors (measured 2-14 ms in a 1 kHz node on 2 loaded cores, against
+    a 10 ms input deadline), and the first full collection traverses all of them wherever it
+    lands. Frozen objects are never traversed again; what the loop allocates is collected as
+    usual. The objects are not freed: set-up objects live as long as the process anyway.
+
+    Returns
+    -------
+    int
+        Objects frozen (``gc.get_freeze_count()``).
+    """
+    gc.collect()
+    gc.freeze()
+    return gc.get_freeze_count()
 
 
 def make_executor(context: Context | None = None) -> Executor:
@@ -230,11 +253,16 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
         # Scheduling and CPU affinity from the environment, before the first node (and its DDS
         # threads) exists; every thread of the process is set either way.
         apply_realtime_knobs(lambda line: print(line, file=sys.stderr, flush=True))
+        # The imports' heap, before any endpoint exists: no peer can be waiting on this process
+        # while it collects (tens of ms on a loaded machine); the second call, once the nodes
+        # exist, only traverses what their set-up added.
+        freeze_setup_heap()
         executor = make_executor()
         for make in makers:
             node = make()
             live.append(node)
             executor.add_node(node)
+        freeze_setup_heap()
         while live and rclpy.ok() and stop.signal is None:
             executor.spin_once(timeout_sec=0.1)
             finished = [n for n in live if _done(n)]
