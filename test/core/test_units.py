@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from suspension_ros.core.units import NS_PER_S, sec_nanosec, stamp_ns
+from suspension_ros.core import closed_loop
+from suspension_ros.core.units import NS_PER_S, sec_nanosec, stamp_ns, step_ns
 
 
 @pytest.mark.parametrize(
@@ -30,3 +31,20 @@ def test_step_stamps_are_exact_at_any_length() -> None:
     dt_ns = 1_000_000
     for k in (0, 1, 999, 1000, 86_400_000):
         assert stamp_ns(*sec_nanosec(k * dt_ns)) == k * dt_ns
+
+
+@pytest.mark.parametrize(
+    ('time_step_s', 'expected_ns'),
+    [
+        (0.001, 1_000_000),
+        (0.0005, 500_000),
+        # 0.1 + 0.2 is 0.30000000000000004 s: the nearest integer ns, not a truncation.
+        ((0.1 + 0.2) / 100, 3_000_000),
+        (0.0009999999999, 1_000_000),
+        (2.5e-9, 2),  # round half to even, as round() does
+    ],
+)
+def test_step_ns_is_the_nearest_integer_ns(time_step_s: float, expected_ns: int) -> None:
+    assert step_ns(time_step_s) == expected_ns
+    # The offline loop's name for it is the same function: both sides stamp k * step_ns.
+    assert closed_loop.step_ns is step_ns
