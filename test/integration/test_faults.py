@@ -11,7 +11,15 @@ import time
 from pathlib import Path
 
 import pytest
-from graph_fixtures import node_argv, node_group, read_raw, short_scenario, start_graph, wait_all
+from graph_fixtures import (
+    header_stamp_ns,
+    node_argv,
+    node_group,
+    read_raw,
+    short_scenario,
+    start_graph,
+    wait_all,
+)
 
 from suspension_ros.nodes.entry import EXIT_FAILURE
 
@@ -175,15 +183,22 @@ def test_every_loop_node_reports_on_diagnostics(tmp_path: Path) -> None:
 
 
 def _force_series(bag: Path) -> tuple[list[int], list[int], list[float]]:
-    """(command log times, actuator/state log times, achieved forces) of a real-time bag."""
+    """(command stamps, actuator/state stamps, achieved forces) of a real-time bag, ns.
+
+    Header stamps, not the recorder's log times: a command carries the stamp of the plant state
+    it answers, an actuator output that of its command, or its own clock while the command is
+    stale; all are this machine's system clock. The recorder's log time adds the recorder's own
+    delay: in 6 of 94 runs on a loaded machine it stalled at the kill and logged what came after
+    it 0.85-1.0 s late, when the test stopped it (and dropped most of it), so the test read
+    "passive after 1.0 s" where the stamps said 12-44 ms.
+    """
     raw = read_raw(bag)
-    commands = [t for t, _, _ in raw['/controller/command']]
-    outputs = raw['/actuator/state']
-    return (
-        commands,
-        [t for t, _, _ in outputs],
-        [m.position[list(m.name).index('force')] for _, _, m in outputs],
+    commands = [header_stamp_ns(m) for _, _, m in raw['/controller/command']]
+    outputs = sorted(
+        (header_stamp_ns(m), m.position[list(m.name).index('force')])
+        for _, _, m in raw['/actuator/state']
     )
+    return commands, [t for t, _ in outputs], [f for _, f in outputs]
 
 
 def _log_times(log: str, text: str) -> list[float]:
@@ -201,7 +216,8 @@ def test_killed_controller_real_time_actuator_goes_passive_within_the_fault_tole
     """Skyhook on a 1.2 Hz, 2 cm sine road, real time; the controller is SIGKILLed.
 
     The actuator logs the stale command once, ramps its demand to 0 N and its force follows: from
-    the last command the recorder got to |F| < 1 % of max_force_n takes at most input_deadline_s +
+    the last command (the stamp of the plant state it answered) to the first output with
+    |F| < 1 % of max_force_n (its stamp, the actuator's clock) takes at most input_deadline_s +
     the full-scale ramp (max_force_n / passive_ramp_rate_n_per_s) + the actuator's lag (5 time
     constants) + a margin for this loaded machine. Nothing is asserted about rates.
     """
