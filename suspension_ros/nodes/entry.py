@@ -14,9 +14,10 @@ called directly; about half the CPU per message of rclpy's executor here, see
 
 Any other value is a configuration error (exit code 2).
 
-Once its nodes exist and before the first spin, a process collects and freezes its heap
-(:func:`freeze_setup_heap`): the tens of thousands of objects that imports and set-up leave behind
-then never go through a collection in the run (``docs/realtime.md``, "Start-up stalls").
+After its imports and again once its nodes exist, before the first spin, a process collects and
+freezes its heap (:func:`freeze_setup_heap`): the tens of thousands of objects that imports and
+set-up leave behind then never go through a collection in the run (``docs/realtime.md``,
+"Start-up stalls").
 """
 
 from __future__ import annotations
@@ -75,13 +76,14 @@ class _StopRequest:
 def freeze_setup_heap() -> int:
     """Collect every generation once, then move what survived to the permanent generation.
 
-    Called once per process when its nodes are set up, before the loop runs. After the imports
-    and node set-up ~40 000 container objects sit in the young generations, and the process has
-    had no full collection yet. Left alone, the next generation-1 collections in the first ticks
-    each traverse those survivors (measured 2-14 ms in a 1 kHz node on 2 loaded cores, against
-    a 10 ms input deadline), and the first full collection traverses all of them wherever it
-    lands. Frozen objects are never traversed again; what the loop allocates is collected as
-    usual. The objects are not freed: set-up objects live as long as the process anyway.
+    :func:`run_nodes` calls it after the imports and again once its nodes exist, before the
+    first spin. After the imports ~37 000 container objects are tracked and the process has had
+    no full collection yet (the first one would traverse all of them, wherever it lands); node
+    set-up leaves ~5 500 more in the young generations, which the first generation-1 collections
+    in the loop traverse: 4-13 ms each in the actuator and the plant in the first 0.3 s of a
+    real-time run on 2 loaded cores, against a 10 ms input deadline (``docs/realtime.md``).
+    Frozen objects are never traversed again; what the loop allocates is collected as usual.
+    Nothing frozen is freed either: set-up objects live as long as the process anyway.
 
     Returns
     -------
@@ -254,7 +256,7 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
         # threads) exists; every thread of the process is set either way.
         apply_realtime_knobs(lambda line: print(line, file=sys.stderr, flush=True))
         # The imports' heap, before any endpoint exists: no peer can be waiting on this process
-        # while it collects (tens of ms on a loaded machine); the second call, once the nodes
+        # while it collects (0.12 s median on a loaded machine); the second call, once the nodes
         # exist, only traverses what their set-up added.
         freeze_setup_heap()
         executor = make_executor()
