@@ -14,10 +14,9 @@ called directly; about half the CPU per message of rclpy's executor here, see
 
 Any other value is a configuration error (exit code 2).
 
-After its imports and again once its nodes exist, before the first spin, a process collects and
-freezes its heap (:func:`freeze_setup_heap`): the tens of thousands of objects that imports and
-set-up leave behind then never go through a collection in the run (``docs/realtime.md``,
-"Start-up stalls").
+Once its nodes exist, before the first spin, a process freezes its heap
+(:func:`freeze_setup_heap`): the tens of thousands of objects that imports and set-up leave
+behind then never go through a collection in the run (``docs/realtime.md``, "Start-up stalls").
 """
 
 from __future__ import annotations
@@ -74,23 +73,22 @@ class _StopRequest:
 
 
 def freeze_setup_heap() -> int:
-    """Collect every generation once, then move what survived to the permanent generation.
+    """Move every object the collector tracks to its permanent generation; how many it froze.
 
-    :func:`run_nodes` calls it after the imports and again once its nodes exist, before the
-    first spin. After the imports ~37 000 container objects are tracked and the process has had
-    no full collection yet (the first one would traverse all of them, wherever it lands); node
-    set-up leaves ~5 500 more in the young generations, which the first generation-1 collections
-    in the loop traverse: 4-13 ms each in the actuator and the plant in the first 0.3 s of a
-    real-time run on 2 loaded cores, against a 10 ms input deadline (``docs/realtime.md``).
-    Frozen objects are never traversed again; what the loop allocates is collected as usual.
-    Nothing frozen is freed either: set-up objects live as long as the process anyway.
+    :func:`run_nodes` calls it once its nodes exist, before the first spin. By then ~43 000
+    container objects are tracked (rclpy, numpy, the package, the nodes) and the process has
+    had no full collection yet: the first one would traverse all of them wherever it lands, and
+    the ~5 500 that node set-up leaves in the young generations are traversed by the first
+    generation-1 collections in the loop, 4-13 ms each in the actuator and the plant in the
+    first 0.3 s of a real-time run on 2 loaded cores, against a 10 ms input deadline
+    (``docs/realtime.md``, "Start-up stalls"). Frozen objects are never traversed again; what
+    the loop allocates is collected as usual.
 
-    Returns
-    -------
-    int
-        Objects frozen (``gc.get_freeze_count()``).
+    No ``gc.collect()`` first: a full collection of those objects took 22-257 ms (median 0.12 s)
+    per node process on the loaded machine, CPU taken from peers that are starting too, and
+    found 0 to 113 objects to free (140 node starts); ``gc.freeze()`` moves the lists without
+    traversing them. Garbage frozen with them stays allocated for the life of the process.
     """
-    gc.collect()
     gc.freeze()
     return gc.get_freeze_count()
 
@@ -255,10 +253,6 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
         # Scheduling and CPU affinity from the environment, before the first node (and its DDS
         # threads) exists; every thread of the process is set either way.
         apply_realtime_knobs(lambda line: print(line, file=sys.stderr, flush=True))
-        # The imports' heap, before any endpoint exists: no peer can be waiting on this process
-        # while it collects (0.12 s median on a loaded machine); the second call, once the nodes
-        # exist, only traverses what their set-up added.
-        freeze_setup_heap()
         executor = make_executor()
         for make in makers:
             node = make()

@@ -1,4 +1,4 @@
-"""freeze_setup_heap: set-up garbage collected, set-up survivors never traversed again.
+"""freeze_setup_heap: what set-up left tracked is never traversed again; later garbage still is.
 
 The function itself in this process (the freeze undone after each test), and its call in
 :func:`~suspension_ros.nodes.entry.run_nodes` in a node process of its own: after the nodes are
@@ -33,24 +33,30 @@ def unfreeze() -> Iterator[None]:
     gc.unfreeze()  # the rest of the test session collects as usual
 
 
-def test_it_collects_set_up_garbage_and_freezes_the_survivors(unfreeze: None) -> None:
+def test_it_takes_every_tracked_object_out_of_the_generations(unfreeze: None) -> None:
     kept = [[i] for i in range(1000)]
-    garbage = _Cycle()
-    gone = weakref.ref(garbage)
-    del garbage  # a reference cycle: only a collection frees it
-    assert gone() is not None
+    before = len(gc.get_objects())
     frozen = freeze_setup_heap()
-    assert gone() is None
-    assert frozen == gc.get_freeze_count() >= len(kept)
+    assert frozen == gc.get_freeze_count() >= before >= len(kept)
     # Frozen objects are in no generation any more: no later collection traverses them.
     in_generations = {id(o) for o in gc.get_objects()}
     assert id(kept) not in in_generations and id(kept[0]) not in in_generations
-    # What the loop allocates afterwards is collected as before.
-    later = _Cycle()
-    gone_later = weakref.ref(later)
-    del later
+    assert len(in_generations) < 100  # what this function and the test allocated since
+
+
+def test_garbage_of_the_loop_is_still_collected_and_that_of_set_up_is_kept(
+    unfreeze: None,
+) -> None:
+    old = _Cycle()
+    gone_old = weakref.ref(old)
+    del old  # a reference cycle made before the freeze: frozen with the rest (no collect first)
+    freeze_setup_heap()
+    new = _Cycle()
+    gone_new = weakref.ref(new)
+    del new
     gc.collect()
-    assert gone_later() is None
+    assert gone_new() is None
+    assert gone_old() is not None
 
 
 CHILD = """
