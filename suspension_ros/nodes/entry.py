@@ -14,13 +14,15 @@ called directly; about half the CPU per message of rclpy's executor here, see
 
 Any other value is a configuration error (exit code 2).
 
-No ``gc.freeze()`` after set-up: measured, it changed nothing (the collector costs a few
-microseconds per 1 kHz step here, see ``docs/executor.md``).
+Once its nodes exist, before the first spin, a process freezes its heap
+(:func:`freeze_setup_heap`): the tens of thousands of objects that imports and set-up leave
+behind then never go through a collection in the run (``docs/realtime.md``, "Start-up stalls").
 """
 
 from __future__ import annotations
 
 import faulthandler
+import gc
 import os
 import signal
 import sys
@@ -68,6 +70,27 @@ class _StopRequest:
 
     def _handle(self, signum: int, frame: FrameType | None) -> None:
         self.signal = signum
+
+
+def freeze_setup_heap() -> int:
+    """Move every object the collector tracks to its permanent generation; how many it froze.
+
+    :func:`run_nodes` calls it once its nodes exist, before the first spin. By then ~43 000
+    container objects are tracked (rclpy, numpy, the package, the nodes) and the process has
+    had no full collection yet: the first one would traverse all of them wherever it lands, and
+    the ~5 500 that node set-up leaves in the young generations are traversed by the first
+    generation-1 collections in the loop, 4-13 ms each in the actuator and the plant in the
+    first 0.3 s of a real-time run on 2 loaded cores, against a 10 ms input deadline
+    (``docs/realtime.md``, "Start-up stalls"). Frozen objects are never traversed again; what
+    the loop allocates is collected as usual.
+
+    No ``gc.collect()`` first: a full collection of those objects took 22-257 ms (median 0.12 s)
+    per node process on the loaded machine, CPU taken from peers that are starting too, and
+    found 0 to 113 objects to free (140 node starts); ``gc.freeze()`` moves the lists without
+    traversing them. Garbage frozen with them stays allocated for the life of the process.
+    """
+    gc.freeze()
+    return gc.get_freeze_count()
 
 
 def make_executor(context: Context | None = None) -> Executor:
@@ -235,6 +258,7 @@ def run_nodes(makers: Sequence[Callable[[], Node]], args: list[str] | None = Non
             node = make()
             live.append(node)
             executor.add_node(node)
+        freeze_setup_heap()
         while live and rclpy.ok() and stop.signal is None:
             executor.spin_once(timeout_sec=0.1)
             finished = [n for n in live if _done(n)]
