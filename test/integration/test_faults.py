@@ -240,10 +240,14 @@ def test_killed_controller_real_time_actuator_goes_passive_within_the_fault_tole
     log = actuator.output_text()
     # Logged per transition, not per period: every stale line is answered by a fresh one until
     # the kill, after which the command stays stale with a single line. (Latency spikes on a
-    # loaded machine, most often while the nodes start, may add stale/fresh pairs before it.)
+    # loaded machine may add stale/fresh pairs before it.) The last line is normally just after
+    # the kill; when a stall of the controller was already under way at the kill, the actuator
+    # saw the command stale a little before it (measured: up to tens of ms on a loaded machine).
     stale_times = _log_times(log, '/controller/command: stale')
-    assert len(stale_times) == log.count('/controller/command: fresh again') + 1, log
-    assert len([t for t in stale_times if t >= killed_at_s]) == 1, log
+    fresh_times = _log_times(log, '/controller/command: fresh again')
+    assert len(stale_times) == len(fresh_times) + 1, log
+    assert all(t < stale_times[-1] for t in fresh_times), log
+    assert stale_times[-1] >= killed_at_s - margin_s, log
     assert '-> passive' in log.rsplit('/controller/command: stale', 1)[1], log
     commands, times, forces = _force_series(bag)
     last_command = max(commands)
