@@ -72,6 +72,23 @@ class BatchIdealActuator:
         self._force = np.zeros(n)
         self._scratch = np.empty(n)
 
+    @property
+    def step_constants(self) -> np.ndarray:
+        """The per-step constants, shape (5, N): -F_max, F_max (N), exp(-dt / tau), -R dt, R dt (N).
+
+        For a kernel that does this model's steps (:mod:`~suspension_ros.core.batch.compiled`).
+        """
+        return np.stack([self._min, self._max, self._decay, self._min_move, self._max_move])
+
+    @property
+    def force(self) -> np.ndarray:
+        """The force held over the last step, N, shape (N,) (a row of the loop's frames)."""
+        return self._force
+
+    def hold(self, force: np.ndarray) -> None:
+        """Take ``force`` (shape (N,), N) as the force of the last step, done by another form."""
+        self._force = force
+
     def step(self, frame: Frame) -> None:
         target = frame.demand
         np.maximum(frame.command, self._min, out=target)

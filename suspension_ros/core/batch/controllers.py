@@ -108,6 +108,16 @@ class BatchLinearLaw:
         )
         self._scratch = np.empty(len(params))
 
+    @property
+    def rows(self) -> list[int]:
+        """The frame rows the law reads, in the order it sums them."""
+        return list(self._rows)
+
+    @property
+    def gains(self) -> np.ndarray:
+        """The gain of each of :attr:`rows` per variant, shape (len(rows), N)."""
+        return self._gains
+
     def command(self, time_s: float, frame: Frame) -> None:
         out = frame.command
         names = self._names
@@ -126,6 +136,11 @@ class BatchClippedSkyhook:
     def __init__(self, params: Sequence[ControllerParams]) -> None:
         self._neg_gain = -np.array([p.skyhook_gain_n_s_per_m for p in params])
 
+    @property
+    def neg_gain(self) -> np.ndarray:
+        """``-c_sky`` per variant, N*s/m, shape (N,)."""
+        return self._neg_gain
+
     def command(self, time_s: float, frame: Frame) -> None:
         vs = frame.vs
         on = vs * (vs - frame.vu) > 0.0
@@ -138,6 +153,11 @@ class BatchOnOffSkyhook:
     def __init__(self, params: Sequence[ControllerParams]) -> None:
         self._on = np.array([p.on_off_high_damping_n_s_per_m for p in params])
         self._off = np.array([p.on_off_low_damping_n_s_per_m for p in params])
+
+    @property
+    def dampings(self) -> tuple[np.ndarray, np.ndarray]:
+        """The high and the low damping per variant, N*s/m, shape (N,) each."""
+        return self._on, self._off
 
     def command(self, time_s: float, frame: Frame) -> None:
         vs = frame.vs

@@ -34,6 +34,7 @@ import numpy as np
 
 from suspension_ros.core.batch import frame as fr
 from suspension_ros.core.batch.actuators import make_batch_actuator
+from suspension_ros.core.batch.compiled import block_kernel_for
 from suspension_ros.core.batch.controllers import make_batch_controller
 from suspension_ros.core.batch.frame import frames_of
 from suspension_ros.core.batch.plant import BatchQuarterCar
@@ -59,6 +60,8 @@ class GroupResult:
     flagged: np.ndarray
     #: Steps in which some variant's tire left the road within the step (stage path taken).
     clamped_steps: int
+    #: Whether the compiled block kernel did the regular steps (else the numpy forms did all).
+    compiled: bool = False
 
 
 class _Roads:
@@ -129,6 +132,7 @@ def run_group(variants: Sequence[Variant]) -> GroupResult:
     frames = frames_of(buffer)
     bad = np.zeros(n, dtype=bool)
     plant.start(frames[0])
+    kernel = block_kernel_for(plant, controller, actuator, n * n_steps)
     command, actuate, integrate = controller.command, actuator.step, plant.step
     times = time_s.tolist()
     first_step = 0
@@ -136,11 +140,18 @@ def run_group(variants: Sequence[Variant]) -> GroupResult:
         while first_step < n_steps:
             m = min(FRAMES_PER_FLUSH, n_steps - first_step)
             roads.fill(first_step, buffer[:m])
-            for j in range(m):
+            j = 0
+            while j < m:
+                if kernel is not None:
+                    # The kernel does the regular steps; it returns at one it cannot do.
+                    j = kernel.run(buffer, j, m)
+                    if j == m:
+                        break
                 frame = frames[j]
                 command(times[first_step + j], frame)
                 actuate(frame)
                 integrate(frame, frames[j + 1])
+                j += 1
             block.store(buffer[:m], first_step)
             # A command the actuator clipped back to finite values would not stay in the
             # state: every command is tested; the rest stays non-finite once it is.
@@ -158,4 +169,4 @@ def run_group(variants: Sequence[Variant]) -> GroupResult:
     )
     for i in np.flatnonzero(flagged):
         records[i] = None
-    return GroupResult(records, flagged, plant.clamped_steps)
+    return GroupResult(records, flagged, plant.clamped_steps, kernel is not None)

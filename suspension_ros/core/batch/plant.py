@@ -133,6 +133,18 @@ class BatchQuarterCar:
         #: Steps in which some variant took the stage path for the lift-off clamp (linear plant).
         self.clamped_steps = 0
 
+    @property
+    def affine_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool] | None:
+        """The linear plant's step as data, or None (nonlinear elements).
+
+        (coefficients (K, PLANT_INPUTS, N), clamp floor (N,) in N, sprung mass (N,) in kg,
+        whether the K = 10 rows hold the stage tire forces to test): what :meth:`step` applies,
+        for a kernel that does its regular steps (:mod:`~suspension_ros.core.batch.compiled`).
+        """
+        if not self.linear:
+            return None
+        return self._rows, self._floor, self._ms, self._any_lift
+
     def _linear_forces(self, idx: np.ndarray | slice) -> Forces:
         """The scalar plant's linear ``_forces`` for the variants ``idx``."""
         ks_neg, cs = self._ks_neg[idx], self._cs[idx]

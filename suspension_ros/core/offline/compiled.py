@@ -66,6 +66,14 @@ def _choice() -> str:
     return value
 
 
+def choice() -> str:
+    """``SUSPENSION_ROS_NUMBA`` as read now: ``auto``, ``1`` or ``0`` (ValueError otherwise).
+
+    Shared by every numba-compiled kernel of the package (the batch's too).
+    """
+    return _choice()
+
+
 def compiled_kernels() -> Kernels | None:
     """The kernels compiled by numba, or None without numba or with ``SUSPENSION_ROS_NUMBA=0``.
 

@@ -8,7 +8,7 @@ from typing import Callable, Sequence
 import numpy as np
 import pytest
 
-from suspension_ros.core.batch import simulate_batch
+from suspension_ros.core.batch import compiled, simulate_batch
 from suspension_ros.core.closed_loop import simulate
 from suspension_ros.core.run_record import CHANNELS, RunRecord
 from suspension_ros.core.scenario import Scenario, load_scenario
@@ -38,6 +38,23 @@ def assert_same_run(got: RunRecord, want: RunRecord, rtol: float = RTOL) -> None
 
 
 Check = Callable[..., list[RunRecord]]
+
+
+@pytest.fixture(params=['numpy', 'compiled'])
+def batch_kernels(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """The batch with its numpy forms only, then with the compiled block kernel (where numba is).
+
+    ``SUSPENSION_ROS_NUMBA=0`` / ``1``: the kernel for every group it can do, however short.
+    """
+    from suspension_ros.core.offline.compiled import ENVIRONMENT_VARIABLE
+
+    if request.param == 'numpy':
+        monkeypatch.setenv(ENVIRONMENT_VARIABLE, '0')
+    else:
+        monkeypatch.setenv(ENVIRONMENT_VARIABLE, '1')
+        if compiled._compile() is None:
+            pytest.skip('numba is not installed: the block kernel is not used')
+    return request.param
 
 
 @pytest.fixture

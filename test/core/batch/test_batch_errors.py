@@ -20,6 +20,8 @@ from suspension_ros.core.errors import ParameterError
 from suspension_ros.core.run_record import RunRecord
 from suspension_ros.core.scenario import Scenario
 
+#: Every test with the numpy forms only and with the compiled block kernel (conftest).
+pytestmark = pytest.mark.usefixtures('batch_kernels')
 Load = Callable[..., Scenario]
 BUMP = 'quarter_car_bump.yaml'
 #: A stiff tire at 4 ms: the wheel hop (178 Hz) is beyond RK4's limit, the run blows up at 2.1 s.

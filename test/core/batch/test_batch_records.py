@@ -14,6 +14,8 @@ from suspension_ros.core.closed_loop import simulate
 from suspension_ros.core.run_record import CHANNELS
 from suspension_ros.core.scenario import Scenario
 
+#: Every test with the numpy forms only and with the compiled block kernel (conftest).
+pytestmark = pytest.mark.usefixtures('batch_kernels')
 Load = Callable[..., Scenario]
 BUMP = 'quarter_car_bump.yaml'
 

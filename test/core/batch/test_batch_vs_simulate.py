@@ -18,6 +18,8 @@ import pytest
 from suspension_ros.core.batch.variants import Planner, Single, Variant
 from suspension_ros.core.scenario import Scenario
 
+#: Every test with the numpy forms only and with the compiled block kernel (conftest).
+pytestmark = pytest.mark.usefixtures('batch_kernels')
 Load = Callable[..., Scenario]
 Check = Callable[..., list]
 

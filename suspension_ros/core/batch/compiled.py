@@ -1,0 +1,194 @@
+"""The batch's block kernel compiled by numba, for the groups it does, where numba is installed.
+
+:func:`block_kernel` gives a :class:`BlockKernel` for a group whose plant is the linear quarter
+car, whose actuator is ideal and whose law is of the ``linear`` family (passive, skyhook,
+groundhook, hybrid, LQR, pressure control, mass-flow velocity) or the clipped or on-off
+skyhook; :func:`~suspension_ros.core.batch.loop.run_group` then lets it do the steps of each
+block of frames (:mod:`~suspension_ros.core.batch.block_kernel`), and does with the numpy forms
+only the steps it returns at (a tire leaving the road within the step). Any other group, or no
+numba, runs the numpy forms as before, with the same results to round-off.
+
+The choice follows the fast loop's (:mod:`suspension_ros.core.offline.compiled`, the same
+``SUSPENSION_ROS_NUMBA``): ``0`` never, ``1`` wherever numba is, ``auto`` (default) for a group
+of at least :data:`COMPILED_FROM_VARIANT_STEPS` variant-steps (variants x steps), or at once
+once this process has loaded the kernel. Its first use in a process costs numba's import and
+the kernel's load from numba's on-disk cache (its compilation, ~2 s, the first time on a
+machine), some 0.5 s; it saves about a hundred nanoseconds per variant-step against the numpy
+forms (docs/batch.md, "Speed and memory").
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable
+from functools import cache
+from typing import Any
+
+import numpy as np
+
+from suspension_ros.core.batch import block_kernel
+from suspension_ros.core.batch import frame as fr
+from suspension_ros.core.batch.actuators import BatchActuator, BatchIdealActuator
+from suspension_ros.core.batch.controllers import (
+    BatchClippedSkyhook,
+    BatchController,
+    BatchLinearLaw,
+    BatchOnOffSkyhook,
+)
+from suspension_ros.core.batch.plant import BatchQuarterCar
+from suspension_ros.core.offline.compiled import ENVIRONMENT_VARIABLE, choice
+
+#: Under ``auto``, the variant-steps (variants x steps) of a group from which it takes the
+#: compiled kernel while this process has not loaded it: ~0.5 s of load against ~100 ns saved
+#: per variant-step (docs/batch.md).
+COMPILED_FROM_VARIANT_STEPS = 5_000_000
+
+Law = tuple[int, np.ndarray, np.ndarray]
+
+
+def kernel_law(controller: BatchController) -> Law | None:
+    """(law family, rows, gains) of :func:`~block_kernel.run_block` for a law, or None."""
+    if isinstance(controller, BatchLinearLaw):
+        rows = np.array(controller.rows, dtype=np.int64)
+        gains = np.ascontiguousarray(controller.gains, dtype=np.float64)
+        return block_kernel.LINEAR, rows, gains
+    no_rows = np.zeros(0, dtype=np.int64)
+    if isinstance(controller, BatchClippedSkyhook):
+        return block_kernel.CLIPPED_SKYHOOK, no_rows, controller.neg_gain[None, :].copy()
+    if isinstance(controller, BatchOnOffSkyhook):
+        return block_kernel.ON_OFF_SKYHOOK, no_rows, np.stack(controller.dampings)
+    return None
+
+
+class BlockKernel:
+    """The compiled :func:`~block_kernel.run_block` bound to one group's models.
+
+    Parameters
+    ----------
+    run_block : callable
+        The compiled kernel.
+    plant, law, actuator :
+        The group's models; the kernel reads their constants and keeps the actuator's held
+        force up to date, so that a step the caller does with the numpy forms goes on from it.
+    """
+
+    def __init__(
+        self,
+        run_block: Callable[..., int],
+        plant: BatchQuarterCar,
+        law: Law,
+        actuator: BatchIdealActuator,
+    ) -> None:
+        form = plant.affine_form
+        assert form is not None, 'BlockKernel: the plant is not linear'
+        coefficients, floor, mass, check_stages = form
+        self._run = run_block
+        self._actuator = actuator
+        self._constants = (
+            *law,
+            np.ascontiguousarray(actuator.step_constants),
+            coefficients,
+            floor,
+            mass,
+            check_stages,
+        )
+
+    def run(self, buffer: np.ndarray, start: int, stop: int) -> int:
+        """Steps ``start .. stop - 1`` of ``buffer`` (shape (m + 1, ROWS, N)); the first not done.
+
+        ``stop`` when all were done; else the step the caller does with the numpy forms.
+        """
+        reached = self._run(buffer, start, stop, self._actuator.force, *self._constants)
+        if reached > start:
+            # The force of the last step done: a view of its frame row, as the numpy form keeps.
+            self._actuator.hold(buffer[reached - 1, fr.FA])
+        return reached
+
+
+def block_kernel_for(
+    plant: BatchQuarterCar,
+    controller: BatchController,
+    actuator: BatchActuator,
+    variant_steps: int,
+) -> BlockKernel | None:
+    """The compiled kernel for a group's models, or None: the numpy forms (module docstring).
+
+    ``variant_steps`` is the group's variants x steps (the ``auto`` rule).
+    """
+    law = kernel_law(controller)
+    if plant.affine_form is None or law is None or not isinstance(actuator, BatchIdealActuator):
+        return None
+    how = choice()
+    if how == '0':
+        return None
+    if (
+        how == 'auto'
+        and variant_steps < COMPILED_FROM_VARIANT_STEPS
+        and _compile.cache_info().currsize == 0
+    ):
+        return None
+    run_block = _compile()
+    if run_block is None:
+        return None
+    return BlockKernel(run_block, plant, law, actuator)
+
+
+@cache
+def _compile() -> Callable[..., int] | None:
+    try:
+        import numba  # noqa: PLC0415 - optional, and ~0.5 s to import: only where it is used
+    except ImportError:
+        return None
+    jit: Callable[[Any], Any] = numba.njit(cache=True, nogil=True, fastmath=False)
+    run_block = jit(block_kernel.run_block)
+    try:
+        _warm_up(run_block)
+    except Exception as exc:  # noqa: BLE001 - any failure of an optional compiler: numpy forms
+        warnings.warn(
+            f'numba {numba.__version__} could not compile the batch\'s block kernel '
+            f'({type(exc).__name__}: {exc}); the numpy forms run instead (the same results, '
+            f'slower); {ENVIRONMENT_VARIABLE}=0 skips numba',
+            RuntimeWarning,
+            stacklevel=3,
+        )
+        return None
+    return run_block
+
+
+def _warm_up(run_block: Callable[..., int]) -> None:
+    """Compile (or load) the kernel for the argument types :class:`BlockKernel` passes."""
+    n = 1
+    buffer = np.zeros((2, fr.ROWS, n))
+    zeros = np.zeros(n)
+    run_block(
+        buffer,
+        0,
+        1,
+        zeros,
+        block_kernel.LINEAR,
+        np.zeros(0, dtype=np.int64),
+        np.zeros((0, n)),
+        np.zeros((5, n)),
+        np.zeros((10, 8, n)),
+        zeros,
+        np.ones(n),
+        True,
+    )
+
+
+def describe() -> str:
+    """Which forms a qualifying group of the batch runs, and why: for benchmark reports."""
+    how = choice()
+    if how == '0':
+        return f'numpy forms ({ENVIRONMENT_VARIABLE}=0)'
+    if _compile() is None:
+        return 'numpy forms (numba not installed or not working)'
+    import numba  # noqa: PLC0415 - imported by _compile already
+
+    if how == 'auto':
+        return (
+            f'block kernel compiled by numba {numba.__version__} for groups of '
+            f'{COMPILED_FROM_VARIANT_STEPS} variant-steps or more, or once loaded '
+            f'({ENVIRONMENT_VARIABLE}=auto), else numpy forms'
+        )
+    return f'block kernel compiled by numba {numba.__version__}'
