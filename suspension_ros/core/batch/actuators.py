@@ -74,7 +74,7 @@ class BatchIdealActuator:
 
     @property
     def step_constants(self) -> np.ndarray:
-        """The per-step constants, shape (5, N): -F_max, F_max (N), exp(-dt / tau), -R dt, R dt (N).
+        """Per-step constants, shape (5, N): -F_max, F_max (N), exp(-dt / tau), -R dt, R dt (N).
 
         For a kernel that does this model's steps (:mod:`~suspension_ros.core.batch.compiled`).
         """
