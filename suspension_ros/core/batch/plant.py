@@ -34,6 +34,8 @@ from suspension_ros.core.plant.params import QuarterCarParams
 
 #: The minimum of an array along an axis, without ``ndarray.min``'s Python wrapper.
 _min = np.minimum.reduce
+#: The same ignoring NaN: a diverged variant's NaN must not hide another's negative value.
+_fmin = np.fmin.reduce
 try:
     # numpy.einsum without its Python wrapper, which only passes ``out`` on when ``optimize`` is
     # off and costs a few microseconds a call (some 5 % of a step of 1000 variants).
@@ -216,8 +218,9 @@ class BatchQuarterCar:
             return
         _einsum('ijn,jn->in', self._rows, frame.plant_inputs, out=nxt.plant_outputs)
         if self._all_lift:
-            # NaN compares False: a diverged variant does not take the stage path.
-            if _min(nxt.stage, axis=None) < 0.0:
+            # NaN is skipped (fmin) and compares False in _clamp: a diverged variant does not
+            # take the stage path, nor keep the others from taking it.
+            if _fmin(nxt.stage, axis=None) < 0.0:
                 self._clamp(frame, nxt)
             np.maximum(nxt.f_tire, 0.0, out=nxt.f_tire)
         else:

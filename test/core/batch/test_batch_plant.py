@@ -166,3 +166,24 @@ def test_without_lift_off_the_tire_pulls_and_no_stage_is_computed() -> None:
     assert np.all(want[5] < 0.0)
     scale = np.max(np.abs(want), axis=1, keepdims=True)
     assert np.all(np.abs(got - want) <= 1e-13 * scale)
+
+
+def test_a_diverged_variant_does_not_keep_the_others_on_the_road() -> None:
+    """A NaN state in one column: the airborne others still take their stage path, bitwise."""
+    params = variants(6)
+    state, road, force = random_inputs(6)
+    state[2], state[3] = 0.03, 1.5
+    road[0], road[1] = -0.01, -0.8
+    _, want = one_step(params[1:], state[:, 1:], road[:, 1:], force[1:])
+    state[:, 0] = np.nan
+    n = len(params)
+    frames = np.zeros((2, fr.ROWS, n))
+    frames[:, fr.ONE] = 1.0
+    frames[0, fr.ZS : fr.VU + 1] = state
+    frames[0, fr.ZR], frames[0, fr.VR] = road
+    frames[0, fr.FA] = force
+    BatchQuarterCar(params, H).step(Frame(frames[0]), Frame(frames[1]))
+    got = np.vstack([frames[1, fr.ZS : fr.F_TIRE + 1], frames[1, fr.ACCEL]])
+    assert np.all(np.isnan(got[:, 0]))
+    assert np.all(want[5] == 0.0)
+    assert np.array_equal(got[:, 1:], want)
