@@ -9,12 +9,13 @@ only the steps it returns at (a tire leaving the road within the step). Any othe
 numba, runs the numpy forms as before, with the same results to round-off.
 
 The choice follows the fast loop's (:mod:`suspension_ros.core.offline.compiled`, the same
-``SUSPENSION_ROS_NUMBA``): ``0`` never, ``1`` wherever numba is, ``auto`` (default) for a group
-of at least :data:`COMPILED_FROM_VARIANT_STEPS` variant-steps (variants x steps), or at once
-once this process has loaded the kernel. Its first use in a process costs numba's import and
-the kernel's load from numba's on-disk cache (its compilation, ~2 s, the first time on a
-machine), some 0.5 s; it saves about a hundred nanoseconds per variant-step against the numpy
-forms (docs/batch.md, "Speed and memory").
+``SUSPENSION_ROS_NUMBA``): ``0`` never, ``1`` wherever numba is, ``auto`` (default) where it
+pays for its first use, or at once once this process has loaded the kernel. Its first use in a
+process costs numba's import and the kernel's load from numba's on-disk cache (its compilation,
+~3 s, the first time on a machine), about :data:`LOAD_S`; what it saves is mostly the numpy
+forms' fixed cost per call, so it depends on the steps more than on the variants
+(:func:`expected_saving_s`). Not the fast loop's rule in variant-steps: 500,000 variant-steps
+are 5,000 steps of 100 variants (0.15 s saved) or 500 steps of 1000 (0.04 s).
 """
 
 from __future__ import annotations
@@ -38,12 +39,21 @@ from suspension_ros.core.batch.controllers import (
 from suspension_ros.core.batch.plant import BatchQuarterCar
 from suspension_ros.core.offline.compiled import ENVIRONMENT_VARIABLE, choice
 
-#: Under ``auto``, the variant-steps (variants x steps) of a group from which it takes the
-#: compiled kernel while this process has not loaded it: ~0.5 s of load against ~100 ns saved
-#: per variant-step (docs/batch.md).
-COMPILED_FROM_VARIANT_STEPS = 5_000_000
+#: The kernel's first use in a process, s: numba's import and the load from its cache
+#: (measured 1.0-1.1 s on the development machine, loaded, numba 0.68).
+LOAD_S = 1.0
+#: What the kernel saves against the numpy forms, s: per step (their ~14 calls of ~2 us) and
+#: per variant-step (measured 27-36 us per step for 1-100 variants, 50 ns per variant-step
+#: more at 1000; docs/batch.md, "Speed and memory").
+SAVING_S_PER_STEP = 25e-6
+SAVING_S_PER_VARIANT_STEP = 50e-9
 
 Law = tuple[int, np.ndarray, np.ndarray]
+
+
+def expected_saving_s(n_variants: int, n_steps: int) -> float:
+    """The time the kernel saves on a group of ``n_variants`` x ``n_steps``, s (an estimate)."""
+    return n_steps * (SAVING_S_PER_STEP + n_variants * SAVING_S_PER_VARIANT_STEP)
 
 
 def kernel_law(controller: BatchController) -> Law | None:
@@ -109,11 +119,12 @@ def block_kernel_for(
     plant: BatchQuarterCar,
     controller: BatchController,
     actuator: BatchActuator,
-    variant_steps: int,
+    n_steps: int,
 ) -> BlockKernel | None:
     """The compiled kernel for a group's models, or None: the numpy forms (module docstring).
 
-    ``variant_steps`` is the group's variants x steps (the ``auto`` rule).
+    ``n_steps`` is the group's steps (the ``auto`` rule: :func:`expected_saving_s` of them and
+    the plant's variants against :data:`LOAD_S`).
     """
     law = kernel_law(controller)
     if plant.affine_form is None or law is None or not isinstance(actuator, BatchIdealActuator):
@@ -123,7 +134,7 @@ def block_kernel_for(
         return None
     if (
         how == 'auto'
-        and variant_steps < COMPILED_FROM_VARIANT_STEPS
+        and expected_saving_s(plant.n, n_steps) < LOAD_S
         and _compile.cache_info().currsize == 0
     ):
         return None
@@ -187,8 +198,7 @@ def describe() -> str:
 
     if how == 'auto':
         return (
-            f'block kernel compiled by numba {numba.__version__} for groups of '
-            f'{COMPILED_FROM_VARIANT_STEPS} variant-steps or more, or once loaded '
-            f'({ENVIRONMENT_VARIABLE}=auto), else numpy forms'
+            f'block kernel compiled by numba {numba.__version__} where it saves its '
+            f'{LOAD_S:g} s load or once loaded ({ENVIRONMENT_VARIABLE}=auto), else numpy forms'
         )
     return f'block kernel compiled by numba {numba.__version__}'

@@ -132,7 +132,7 @@ def run_group(variants: Sequence[Variant]) -> GroupResult:
     frames = frames_of(buffer)
     bad = np.zeros(n, dtype=bool)
     plant.start(frames[0])
-    kernel = block_kernel_for(plant, controller, actuator, n * n_steps)
+    kernel = block_kernel_for(plant, controller, actuator, n_steps)
     command, actuate, integrate = controller.command, actuator.step, plant.step
     times = time_s.tolist()
     first_step = 0

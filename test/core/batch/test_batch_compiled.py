@@ -94,16 +94,17 @@ def test_auto_takes_the_kernel_for_large_groups_or_once_loaded(
     scenario: Load, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     variants = planned([scenario(BUMP), scenario(BUMP, 'controller:type:=skyhook')], 0.2)
-    steps = len(variants) * variants[0].n_steps
+    saving = compiled.expected_saving_s(len(variants), variants[0].n_steps)
+    assert 0.0 < saving < compiled.expected_saving_s(len(variants) + 1, variants[0].n_steps)
     compiled._compile.cache_clear()
     try:
         with kernel_choice('auto'):
-            monkeypatch.setattr(compiled, 'COMPILED_FROM_VARIANT_STEPS', steps + 1)
+            monkeypatch.setattr(compiled, 'LOAD_S', saving * 1.01)
             assert not run_group(variants).compiled
             assert compiled._compile.cache_info().currsize == 0  # not loaded for a small one
-            monkeypatch.setattr(compiled, 'COMPILED_FROM_VARIANT_STEPS', steps)
+            monkeypatch.setattr(compiled, 'LOAD_S', saving)
             assert run_group(variants).compiled
-            monkeypatch.setattr(compiled, 'COMPILED_FROM_VARIANT_STEPS', steps + 1)
+            monkeypatch.setattr(compiled, 'LOAD_S', saving * 1.01)
             assert run_group(variants).compiled  # loaded: small groups take it too
         with kernel_choice('0'):
             assert not run_group(variants).compiled
