@@ -8,7 +8,11 @@ means much on a shared machine:
   rate is scaled per variant: (variants x duration) / wall time, in multiples of real time;
 - **batch**: :func:`~suspension_ros.core.batch.simulate_batch` on all the variants
   (``--variants``, default 1000), once to warm up (its time is shown: the first run also pays
-  for the first touch of the records' memory), then ``--repeat`` times.
+  for the first touch of the records' memory), then ``--repeat`` times, with the compiled block
+  kernel (:mod:`~suspension_ros.core.batch.compiled`; its first use in the process, numba's
+  import and load, is timed apart and not in any run) where numba is and
+  ``SUSPENSION_ROS_NUMBA`` is not ``0``; then ``--repeat`` times with the numpy forms only,
+  the reference of the kernel. The report says which ran.
 
 The variants are the linear quarter car of the scenario (default ``config/quarter_car_bump.yaml``)
 with the skyhook law, the passive damping and the skyhook gain spread over a range by a
@@ -33,9 +37,11 @@ from typing import Any, Sequence
 import numpy as np
 
 from suspension_ros.benchmarking.tables import fmt, format_table
+from suspension_ros.core.batch import compiled as batch_compiled
 from suspension_ros.core.batch import simulate_batch
 from suspension_ros.core.closed_loop import simulate
 from suspension_ros.core.errors import SuspensionError
+from suspension_ros.core.offline.compiled import kernel_choice
 from suspension_ros.core.run_record import CHANNELS, RunRecord
 from suspension_ros.core.scenario import Scenario, load_scenario
 from suspension_ros.launching.share import config_path
@@ -113,6 +119,22 @@ def _one_by_one(variants: Sequence[Scenario], duration_s: float) -> tuple[float,
     return time.perf_counter() - t0, records
 
 
+def _batch_runs(
+    variants: Sequence[Scenario], duration_s: float, count: int, label: str
+) -> tuple[list[float], list[RunRecord]]:
+    runs: list[float] = []
+    got: list[RunRecord] = []
+    for k in range(count):
+        got = []  # the previous run's records are freed before the next one runs
+        t0 = time.perf_counter()
+        got = simulate_batch(variants, duration_s)
+        runs.append(time.perf_counter() - t0)
+        print(
+            f'[benchmark] batch ({label}) run {k + 1}/{count}: {runs[-1]:.3f} s', file=sys.stderr
+        )
+    return runs, got
+
+
 def measure(
     variants: Sequence[Scenario], duration_s: float, reference_count: int, repeat: int
 ) -> dict[str, Any]:
@@ -120,15 +142,19 @@ def measure(
     picked = reference_indices(len(variants), reference_count)
     subset = [variants[i] for i in picked]
     steps = int(round(duration_s / variants[0].shared.time_step_s))
+    t0 = time.perf_counter()
+    kernel = batch_compiled.choice() != '0' and batch_compiled._compile() is not None
+    load_s = time.perf_counter() - t0
+    with kernel_choice('1' if kernel else '0'):
+        path = batch_compiled.describe()
     before, want = _one_by_one(subset, duration_s)
-    runs = []
-    got: list[RunRecord] = []
-    for k in range(repeat + 1):
-        got = []  # the previous run's records are freed before the next one runs
-        t0 = time.perf_counter()
-        got = simulate_batch(variants, duration_s)
-        runs.append(time.perf_counter() - t0)
-        print(f'[benchmark] batch run {k + 1}/{repeat + 1}: {runs[-1]:.3f} s', file=sys.stderr)
+    # The kernel for this group whatever auto would decide (the report says what it would).
+    with kernel_choice('1' if kernel else '0'):
+        runs, got = _batch_runs(variants, duration_s, repeat + 1, 'kernel' if kernel else 'numpy')
+    numpy_runs: list[float] = []
+    if kernel:
+        with kernel_choice('0'):
+            numpy_runs, _ = _batch_runs(variants, duration_s, repeat, 'numpy forms')
     after, _ = _one_by_one(subset, duration_s)
     differences = [worst_difference(got[i], w) for i, w in zip(picked, want)]
     worst, channel = max(differences)
@@ -141,6 +167,12 @@ def measure(
         'one_by_one_wall_s': [before, after],
         'batch_warm_up_wall_s': runs[0],
         'batch_wall_s': runs[1:],
+        'batch_path': path,
+        'compiled_kernel': kernel,
+        'kernel_load_s': load_s if kernel else None,
+        'auto_takes_kernel': kernel
+        and batch_compiled.expected_saving_s(len(variants), steps) >= batch_compiled.LOAD_S,
+        'numpy_forms_wall_s': numpy_runs,
         'agreement': {'worst_relative': worst, 'channel': channel},
     }
 
@@ -175,6 +207,13 @@ def format_report(results: dict[str, Any], source: str, markdown: bool) -> str:
     batch_rows = [('batch, warm-up (first run)', results['batch_warm_up_wall_s'])] + [
         (f'batch, run {k + 1}', w) for k, w in enumerate(results['batch_wall_s'])
     ]
+    kernel = results.get('compiled_kernel', False)
+    if kernel:
+        batch_rows = [(f'{label}, compiled kernel', wall) for label, wall in batch_rows]
+    batch_rows += [
+        (f'batch, numpy forms, run {k + 1}', w)
+        for k, w in enumerate(results.get('numpy_forms_wall_s', []))
+    ]
     for label, wall in batch_rows:
         xrt = x_real_time(n, d, wall)
         rows.append([label, fmt(xrt / ref, 1), fmt(xrt, 0), str(n), fmt(wall, 3)])
@@ -191,6 +230,7 @@ def format_report(results: dict[str, Any], source: str, markdown: bool) -> str:
         format_table(header, rows, markdown),
         '',
         f'ratio (best batch run / mean of the one-by-one runs): {s["ratio"]:.1f}',
+        *_path_lines(results),
         f'agreement with simulate ({m} variants, every channel): largest |batch - simulate| / '
         f'max |simulate| = {agreement["worst_relative"]:.2g} ({agreement["channel"] or "-"}); '
         f'limit {AGREEMENT_LIMIT:g}',
@@ -200,6 +240,25 @@ def format_report(results: dict[str, Any], source: str, markdown: bool) -> str:
         'it)',
     ]
     return '\n'.join(lines)
+
+
+def _path_lines(results: dict[str, Any]) -> list[str]:
+    """What ran in the batch runs: the kernel or the numpy forms, its load, auto's choice."""
+    if 'batch_path' not in results:
+        return []
+    lines = [f'batch path: {results["batch_path"]}']
+    numpy_runs = results.get('numpy_forms_wall_s', [])
+    if results.get('compiled_kernel'):
+        lines.append(
+            f'compiled kernel: first use in this process {results["kernel_load_s"]:.2f} s (in no '
+            'run); SUSPENSION_ROS_NUMBA=auto would '
+            + ('' if results['auto_takes_kernel'] else 'not ')
+            + 'take it for this batch in a fresh process'
+        )
+    if numpy_runs:
+        speed_up = min(numpy_runs) / min(results['batch_wall_s'])
+        lines.append(f'compiled kernel against the numpy forms (best runs): {speed_up:.2f} x')
+    return lines
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -112,10 +112,30 @@ def test_report_puts_the_ratio_before_the_absolute_figure() -> None:
     assert '1e+07 variant-steps' in text
 
 
+def test_report_says_which_path_ran() -> None:
+    results = {
+        **RESULTS,
+        'batch_path': 'block kernel compiled by numba 0.68.1',
+        'compiled_kernel': True,
+        'kernel_load_s': 1.04,
+        'auto_takes_kernel': False,
+        'numpy_forms_wall_s': [2.0, 1.5],
+    }
+    text = format_report(results, 'config/quarter_car_bump.yaml', markdown=True)
+    assert '| batch, run 2, compiled kernel | 250.0 | 10000 | 1000 | 1.000 |' in text
+    assert '| batch, numpy forms, run 2 | 166.7 | 6667 | 1000 | 1.500 |' in text
+    assert 'batch path: block kernel compiled by numba 0.68.1' in text
+    assert 'first use in this process 1.04 s' in text and 'would not take it' in text
+    assert 'against the numpy forms (best runs): 1.50 x' in text
+
+
 def test_the_command_runs_a_small_batch(capsys: pytest.CaptureFixture[str]) -> None:
     argv = ['--batch', '--scenario', str(BUMP), '--variants', '5', '--duration', '0.2']
     assert cli.main([*argv, '--reference-variants', '2', '--json']) == 0
     doc = json.loads(capsys.readouterr().out)
     assert doc['variants'] == 5 and doc['reference_variants'] == [0, 4]
     assert len(doc['batch_wall_s']) == 1 and doc['agreement']['worst_relative'] < 1e-9
+    # Which path ran is said; with the kernel, the numpy forms ran too, as its reference.
+    assert doc['batch_path']
+    assert len(doc['numpy_forms_wall_s']) == (1 if doc['compiled_kernel'] else 0)
     assert cli.main([*argv, '--variants', '0']) == 2
