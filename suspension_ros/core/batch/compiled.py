@@ -39,14 +39,14 @@ from suspension_ros.core.batch.controllers import (
 from suspension_ros.core.batch.plant import BatchQuarterCar
 from suspension_ros.core.offline.compiled import ENVIRONMENT_VARIABLE, choice
 
-#: The kernel's first use in a process, s: numba's import and the load from its cache
-#: (measured 1.0-1.1 s on the development machine, loaded, numba 0.68).
+#: The kernel's first use in a process, s: numba's import (0.3-0.4 s) and the kernel's load from
+#: its cache (0.4-0.6 s), measured on the development machine (loaded, numba 0.68.1).
 LOAD_S = 1.0
-#: What the kernel saves against the numpy forms, s: per step (their ~14 calls of ~2 us) and
-#: per variant-step (measured 27-36 us per step for 1-100 variants, 50 ns per variant-step
-#: more at 1000; docs/batch.md, "Speed and memory").
+#: What the kernel saves against the numpy forms, s: per step (their ~14 calls of ~2 us each)
+#: and per variant-step (measured: 27-36 us per step saved for 1-100 variants, 50 us for 1000;
+#: docs/batch.md, "Speed and memory").
 SAVING_S_PER_STEP = 25e-6
-SAVING_S_PER_VARIANT_STEP = 50e-9
+SAVING_S_PER_VARIANT_STEP = 25e-9
 
 Law = tuple[int, np.ndarray, np.ndarray]
 
