@@ -1,6 +1,6 @@
 """The batch's block kernel compiled by numba, for the groups it does, where numba is installed.
 
-:func:`block_kernel` gives a :class:`BlockKernel` for a group whose plant is the linear quarter
+:func:`block_kernel_for` gives a :class:`BlockKernel` for a group whose plant is the linear quarter
 car, whose actuator is ideal and whose law is of the ``linear`` family (passive, skyhook,
 groundhook, hybrid, LQR, pressure control, mass-flow velocity) or the clipped or on-off
 skyhook; :func:`~suspension_ros.core.batch.loop.run_group` then lets it do the steps of each
@@ -15,7 +15,8 @@ process costs numba's import and the kernel's load from numba's on-disk cache (i
 ~3 s, the first time on a machine), about :data:`LOAD_S`; what it saves is mostly the numpy
 forms' fixed cost per call, so it depends on the steps more than on the variants
 (:func:`expected_saving_s`). Not the fast loop's rule in variant-steps: 500,000 variant-steps
-are 5,000 steps of 100 variants (0.15 s saved) or 500 steps of 1000 (0.04 s).
+are 5,000 steps of 100 variants (0.14 s saved) or 500 steps of 1000 (0.025 s). A study that runs
+many batches in one process sets ``SUSPENSION_ROS_NUMBA=1``: the load is paid once.
 """
 
 from __future__ import annotations

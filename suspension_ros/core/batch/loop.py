@@ -13,7 +13,11 @@ closed_loop.ClosedLoop.step`:
 Every model is a vectorised form (:mod:`~suspension_ros.core.batch.plant`,
 :mod:`~suspension_ros.core.batch.controllers`, :mod:`~suspension_ros.core.batch.actuators`), a
 handful of numpy operations on arrays of N values per step; the frames go to the records every
-:data:`~suspension_ros.core.batch.recording.FRAMES_PER_FLUSH` steps.
+:data:`~suspension_ros.core.batch.recording.FRAMES_PER_FLUSH` steps. For a group the compiled
+block kernel does (:func:`~suspension_ros.core.batch.compiled.block_kernel_for`: linear plant,
+ideal actuator, a state-feedback law), the kernel does the steps of each block of frames in one
+call, with the same arithmetic per variant, and the numpy forms only the steps it returns at (a
+tire that may leave the road within the step: the plant's stage path).
 
 Divergence: numpy's warnings are off inside the loop, and a variant whose values stop being
 finite goes on as NaN without touching the others. It is found cheaply, not per value: NaN and
