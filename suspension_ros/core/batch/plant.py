@@ -34,6 +34,8 @@ from suspension_ros.core.plant.params import QuarterCarParams
 
 #: The minimum of an array along an axis, without ``ndarray.min``'s Python wrapper.
 _min = np.minimum.reduce
+#: The same ignoring NaN: a diverged variant's NaN must not hide another's negative value.
+_fmin = np.fmin.reduce
 try:
     # numpy.einsum without its Python wrapper, which only passes ``out`` on when ``optimize`` is
     # off and costs a few microseconds a call (some 5 % of a step of 1000 variants).
@@ -133,6 +135,18 @@ class BatchQuarterCar:
         #: Steps in which some variant took the stage path for the lift-off clamp (linear plant).
         self.clamped_steps = 0
 
+    @property
+    def affine_form(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool] | None:
+        """The linear plant's step as data, or None (nonlinear elements).
+
+        (coefficients (K, PLANT_INPUTS, N), clamp floor (N,) in N, sprung mass (N,) in kg,
+        whether the K = 10 rows hold the stage tire forces to test): what :meth:`step` applies,
+        for a kernel that does its regular steps (:mod:`~suspension_ros.core.batch.compiled`).
+        """
+        if not self.linear:
+            return None
+        return self._rows, self._floor, self._ms, self._any_lift
+
     def _linear_forces(self, idx: np.ndarray | slice) -> Forces:
         """The scalar plant's linear ``_forces`` for the variants ``idx``."""
         ks_neg, cs = self._ks_neg[idx], self._cs[idx]
@@ -204,8 +218,9 @@ class BatchQuarterCar:
             return
         _einsum('ijn,jn->in', self._rows, frame.plant_inputs, out=nxt.plant_outputs)
         if self._all_lift:
-            # NaN compares False: a diverged variant does not take the stage path.
-            if _min(nxt.stage, axis=None) < 0.0:
+            # NaN is skipped (fmin) and compares False in _clamp: a diverged variant does not
+            # take the stage path, nor keep the others from taking it.
+            if _fmin(nxt.stage, axis=None) < 0.0:
                 self._clamp(frame, nxt)
             np.maximum(nxt.f_tire, 0.0, out=nxt.f_tire)
         else:
