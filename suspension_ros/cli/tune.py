@@ -32,6 +32,7 @@ from pathlib import Path
 from suspension_ros.cli.failure import fail
 from suspension_ros.cli.tune_output import Report, render_json, render_text
 from suspension_ros.core.errors import SuspensionError
+from suspension_ros.core.offline.compiled import prefer_compiled
 from suspension_ros.metrics.registry import METRICS
 from suspension_ros.tuning.evaluate import EvaluatedPoint, Evaluator
 from suspension_ros.tuning.objective import aggregate, metric_matrix, objective_values
@@ -278,6 +279,8 @@ def main(argv: list[str] | None = None) -> int:
 
     started = time.perf_counter()
     try:
+        # Hundreds of batches in one process: the compiled kernels pay their load from the second.
+        prefer_compiled()
         problem = _problem(args)
         notes = check_problem(problem)
         for note in notes:

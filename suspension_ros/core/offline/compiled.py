@@ -32,6 +32,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from suspension_ros.core.errors import ParameterError
 from suspension_ros.core.offline import kernel
 
 #: ``auto`` (default), ``1`` (compiled kernels for every run) or ``0`` (the Python kernels only).
@@ -59,9 +60,10 @@ PYTHON = Kernels(kernel.run_steps, kernel.run_passive_steps, compiled=False)
 def _choice() -> str:
     value = os.environ.get(ENVIRONMENT_VARIABLE, 'auto').strip().lower() or 'auto'
     if value not in _CHOICES:
-        raise ValueError(
-            f'{ENVIRONMENT_VARIABLE}={value!r}: expected one of {", ".join(_CHOICES)} (auto: '
-            f'compiled kernels for runs of {COMPILED_FROM_STEPS} steps or more)'
+        raise ParameterError(
+            f'environment variable {ENVIRONMENT_VARIABLE}={value!r}: expected one of '
+            f'{", ".join(_CHOICES)} (auto: the compiled kernels where they pay their load; 1: '
+            'always; 0: never); unset it for auto'
         )
     return value
 
@@ -72,6 +74,16 @@ def choice() -> str:
     Shared by every numba-compiled kernel of the package (the batch's too).
     """
     return _choice()
+
+
+def prefer_compiled() -> None:
+    """``auto`` (or unset) becomes ``1`` for this process and the ones it starts; 0 or 1 stay.
+
+    For a command that runs many batches or runs in one process (``suspension-tune``): from the
+    second on, the compiled kernels' one-off load has paid, which ``auto`` cannot know at first.
+    """
+    if choice() == 'auto':
+        os.environ[ENVIRONMENT_VARIABLE] = '1'
 
 
 def compiled_kernels() -> Kernels | None:

@@ -92,3 +92,15 @@ def test_kernel_choice_sets_and_restores(monkeypatch: pytest.MonkeyPatch) -> Non
     with pytest.raises(ValueError, match='kernel_choice'):
         with compiled.kernel_choice('yes'):
             pass
+
+
+def test_prefer_compiled_turns_auto_to_1_and_keeps_a_choice(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    for given, after in ((None, '1'), ('auto', '1'), ('0', '0'), ('1', '1')):
+        if given is None:
+            monkeypatch.delenv(compiled.ENVIRONMENT_VARIABLE, raising=False)
+        else:
+            monkeypatch.setenv(compiled.ENVIRONMENT_VARIABLE, given)
+        compiled.prefer_compiled()
+        assert compiled.choice() == after, given
