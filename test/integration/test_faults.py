@@ -21,11 +21,15 @@ from graph_fixtures import (
     wait_all,
 )
 
+from suspension_ros.launching.graph_run import STATE_SUBSCRIBERS
 from suspension_ros.nodes.entry import EXIT_FAILURE
 
 pytestmark = pytest.mark.integration
 
 BOUND_S = 60.0
+#: The plant starts once road generator, controller and actuator all subscribe to its state (with
+#: fewer, a slow-starting controller could still be discovering the plant when a test acts).
+PLANT_WAITS_FOR_ALL = ['-p', f'min_state_subscribers:={len(STATE_SUBSCRIBERS)}']
 #: A long real-time skyhook run on a 1.2 Hz, 2 cm sine road: the actuator always has force to give.
 SKYHOOK_ON_A_SINE = {
     '/**': {'loop_mode': 'real_time', 'duration_s': 60.0, 'start_timeout_s': 15.0},
@@ -73,7 +77,7 @@ def test_real_time_plant_that_leaves_early_ends_its_answerers_with_an_error(
         }
         plant = group.start(
             'quarter_car_plant',
-            node_argv('quarter_car_plant', scenario, args=['-p', 'min_state_subscribers:=2']),
+            node_argv('quarter_car_plant', scenario, args=PLANT_WAITS_FOR_ALL),
         )
         assert plant.wait_for_line('peers matched', 30.0), group.report('the plant never started')
         time.sleep(2.0)
@@ -103,7 +107,7 @@ def test_two_plants_with_one_name_in_lock_step_stop_the_run(tmp_path: Path) -> N
         plants = [
             group.start(
                 f'plant{i}',
-                node_argv('quarter_car_plant', scenario, args=['-p', 'min_state_subscribers:=2']),
+                node_argv('quarter_car_plant', scenario, args=PLANT_WAITS_FOR_ALL),
             )
             for i in (1, 2)
         ]
@@ -163,7 +167,7 @@ def test_every_loop_node_reports_on_diagnostics(tmp_path: Path) -> None:
                 group.start(n, node_argv(n, scenario))
             group.start(
                 'quarter_car_plant',
-                node_argv('quarter_car_plant', scenario, args=['-p', 'min_state_subscribers:=2']),
+                node_argv('quarter_car_plant', scenario, args=PLANT_WAITS_FOR_ALL),
             )
             deadline = time.monotonic() + BOUND_S
             while group.running() and time.monotonic() < deadline:
@@ -283,7 +287,7 @@ def test_killed_controller_lock_step_ends_the_run_naming_the_missing_topic(tmp_p
         }
         procs['quarter_car_plant'] = group.start(
             'quarter_car_plant',
-            node_argv('quarter_car_plant', scenario, args=['-p', 'min_state_subscribers:=2']),
+            node_argv('quarter_car_plant', scenario, args=PLANT_WAITS_FOR_ALL),
         )
         procs['quarter_car_plant'].wait_for_line('peers matched', 30.0)
         time.sleep(1.0)
@@ -446,7 +450,7 @@ def test_killed_actuator_real_time_plant_applies_no_actuator_force(tmp_path: Pat
         }
         plant = group.start(
             'quarter_car_plant',
-            node_argv('quarter_car_plant', scenario, args=['-p', 'min_state_subscribers:=2']),
+            node_argv('quarter_car_plant', scenario, args=PLANT_WAITS_FOR_ALL),
         )
         plant.wait_for_line('peers matched', 30.0)
         time.sleep(1.5)
@@ -488,7 +492,7 @@ def test_killed_node_real_time_its_peers_say_so_once(
         }
         procs['quarter_car_plant'] = group.start(
             'quarter_car_plant',
-            node_argv('quarter_car_plant', scenario, args=['-p', 'min_state_subscribers:=2']),
+            node_argv('quarter_car_plant', scenario, args=PLANT_WAITS_FOR_ALL),
         )
         procs['quarter_car_plant'].wait_for_line('peers matched', 30.0)
         time.sleep(1.5)
