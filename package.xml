@@ -36,7 +36,8 @@
        (pip install dask==2026.11.0 distributed==2026.11.0); without them suspension-study runs
        on the local cores, and says what to install when given a scheduler -->
   <!-- numba (the offline fast loop's kernels compiled; without it they run in Python, with the
-       same results): pip install numba==0.68.1, or Debian's python3-numba -->
+       same results; the tests of the compiled kernels need it): pip install numba==0.68.1, or
+       Debian's python3-numba -->
 
   <test_depend>python3-pytest</test_depend>
 

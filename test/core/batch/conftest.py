@@ -53,7 +53,7 @@ def batch_kernels(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatc
     else:
         monkeypatch.setenv(ENVIRONMENT_VARIABLE, '1')
         if compiled._compile() is None:
-            pytest.skip('numba is not installed: the block kernel is not used')
+            pytest.fail('numba (requirements.txt) missing or cannot compile the block kernel')
     return request.param
 
 

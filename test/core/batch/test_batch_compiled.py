@@ -22,9 +22,11 @@ SHARP = (
     'road_generator:start_time_s:=0.2',
 )
 
-pytestmark = pytest.mark.skipif(
-    compiled._compile() is None, reason='numba is not installed: no compiled block kernel'
-)
+
+@pytest.fixture(autouse=True)
+def _numba() -> None:
+    if compiled._compile() is None:
+        pytest.fail('numba (requirements.txt) missing or cannot compile the block kernel')
 
 
 def planned(scenarios: list[Scenario], duration_s: float) -> list[Variant]:

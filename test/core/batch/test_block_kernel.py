@@ -36,7 +36,7 @@ def run_block(request: pytest.FixtureRequest) -> Callable[..., int]:
         return block_kernel.run_block
     kernel = compiled._compile()
     if kernel is None:
-        pytest.skip('numba is not installed')
+        pytest.fail('numba (requirements.txt) missing or cannot compile the block kernel')
     return kernel
 
 

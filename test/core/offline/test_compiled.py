@@ -18,9 +18,12 @@ from suspension_ros.core.offline import compiled
 from .test_kernel import LAWS, cases, check_kernel_against_models, loop_of
 
 KERNELS = compiled.compiled_kernels()
-pytestmark = pytest.mark.skipif(
-    KERNELS is None, reason='numba is not installed (or SUSPENSION_ROS_NUMBA=0)'
-)
+
+
+@pytest.fixture(autouse=True)
+def _numba() -> None:
+    if KERNELS is None:
+        pytest.fail('numba (requirements.txt) missing or cannot compile the kernels')
 
 
 @pytest.mark.parametrize('law_name', sorted(LAWS))

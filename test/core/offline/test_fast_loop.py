@@ -101,7 +101,7 @@ def kernels(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> 
     else:
         monkeypatch.setenv(compiled.ENVIRONMENT_VARIABLE, '1')
         if not compiled.kernels(1).compiled:
-            pytest.skip('numba is not installed: the compiled kernels are not used')
+            pytest.fail('numba (requirements.txt) missing or cannot compile the kernels')
     return request.param
 
 
