@@ -100,27 +100,7 @@ def first_irregular(
     ``last``: the state after step ``stop - 1``; ``zr``, ``vr``: the road arrays. The kernel's
     three tests in its operations and order.
     """
-    zs, vs, zu, vu = (r[k:stop] for r in rows)
-    z_r, v_r = zr[k:stop], vr[k:stop]
-    n_d, n_dv, n_e, n_ev, _, w, kt, ct, margin = plant[22:]
-    # Rows after an irregular step may hold inf and NaN: no warnings, they are not used.
-    with np.errstate(all='ignore'):
-        bad = ~np.isfinite(z_r + v_r)
-        if lift_off:
-            d = zs - zu
-            dv = vs - vu
-            e = z_r - zu
-            ev = v_r - vu
-            bad |= w + kt * e + ct * ev < (
-                margin + n_d * np.abs(d) + n_dv * np.abs(dv) + n_e * np.abs(e) + n_ev * np.abs(ev)
-            )
-        # The new state of step j is row j + 1, and ``last`` for the chunk's last step.
-        sums = np.empty(stop - k)
-        sums[:-1] = (zs + vs + zu + vu)[1:]
-        sums[-1] = last[0] + last[1] + last[2] + last[3]
-        bad |= ~np.isfinite(sums)
-    found = np.flatnonzero(bad)
-    return k + int(found[0]) if found.size else stop
+    return _first_failing(k, stop, rows, None, last, zr, vr, plant, lift_off)
 
 
 def run_passive(
@@ -254,25 +234,48 @@ def first_irregular_steps(
 
     ``rows``: the seven rows (state, demand, force, saturated demand) as arrays over the run.
     """
-    zs, vs, zu, vu, cmd, fa = (r[k:stop] for r in rows[:6])
+    return _first_failing(k, stop, rows[:4], rows[4:6], last, zr, vr, plant, lift_off)
+
+
+def _first_failing(
+    k: int,
+    stop: int,
+    state_rows: Sequence[np.ndarray],
+    law_rows: Sequence[np.ndarray] | None,
+    last: State,
+    zr: np.ndarray,
+    vr: np.ndarray,
+    plant: tuple[float, ...],
+    lift_off: bool,
+) -> int:
+    """The tests of :func:`first_irregular` (``law_rows`` None) or :func:`first_irregular_steps`.
+
+    ``law_rows``: the demand and force rows; with them the demand's finiteness, the force in the
+    input sum and its term of the lift-off bound, as ``run_steps`` has them.
+    """
+    zs, vs, zu, vu = (r[k:stop] for r in state_rows)
     z_r, v_r = zr[k:stop], vr[k:stop]
     n_d, n_dv, n_e, n_ev, n_fa, w, kt, ct, margin = plant[22:]
+    # Rows after an irregular step may hold inf and NaN: no warnings, they are not used.
     with np.errstate(all='ignore'):
-        bad = ~np.isfinite(cmd)
-        bad |= ~np.isfinite(z_r + v_r + fa)
+        if law_rows is None:
+            bad = ~np.isfinite(z_r + v_r)
+        else:
+            cmd, fa = (r[k:stop] for r in law_rows)
+            bad = ~np.isfinite(cmd)
+            bad |= ~np.isfinite(z_r + v_r + fa)
         if lift_off:
             d = zs - zu
             dv = vs - vu
             e = z_r - zu
             ev = v_r - vu
-            bad |= w + kt * e + ct * ev < (
-                margin
-                + n_d * np.abs(d)
-                + n_dv * np.abs(dv)
-                + n_e * np.abs(e)
-                + n_ev * np.abs(ev)
-                + n_fa * np.abs(fa)
+            bound = (
+                margin + n_d * np.abs(d) + n_dv * np.abs(dv) + n_e * np.abs(e) + n_ev * np.abs(ev)
             )
+            if law_rows is not None:
+                bound = bound + n_fa * np.abs(fa)
+            bad |= w + kt * e + ct * ev < bound
+        # The new state of step j is row j + 1, and ``last`` for the chunk's last step.
         sums = np.empty(stop - k)
         sums[:-1] = (zs + vs + zu + vu)[1:]
         sums[-1] = last[0] + last[1] + last[2] + last[3]
