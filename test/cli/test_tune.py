@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from suspension_ros.cli import sim
 from suspension_ros.cli.tune import CSV_NAME, PNG_NAME, main
 from suspension_ros.core.closed_loop import simulate
 from suspension_ros.core.scenario import load_scenario
@@ -203,3 +204,15 @@ def test_a_parameter_the_controller_does_not_use_is_noted(
     args = [str(BUMP), '--set', 'duration_s:=1.0', GAIN, '--popsize', '3', '--maxiter', '1']
     assert main([*args, '--no-polish', '--quiet']) == 0
     assert 'the tuned parameters change nothing here' in capsys.readouterr().out
+
+
+@pytest.mark.parametrize('tool', ['suspension-tune', 'suspension-sim'])
+def test_a_bad_kernel_choice_is_one_line_and_exit_2(
+    tool: str, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setenv('SUSPENSION_ROS_NUMBA', 'sometimes')
+    run = main if tool == 'suspension-tune' else sim.main
+    assert run(SMALL if tool == 'suspension-tune' else [SMALL[0]]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f'{tool}: ') and '\n' not in err
+    assert "SUSPENSION_ROS_NUMBA='sometimes': expected one of auto, 1, 0" in err
